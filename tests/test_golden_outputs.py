@@ -1,0 +1,119 @@
+"""The CLI's files are unchanged by refactoring: outputs compared with files written before.
+
+``tests/golden/`` holds the outputs of three commands as written by the code of commit
+5d45d48 (before the architecture change of issue 10), on this project's CPU machine:
+
+    jaxwheel paper --out paper --slip-step 0.25
+    jaxwheel optimize-pressure --preset paper --slip 0.2 --torque tread --bounds 1000 30000 --json opt_tread.json
+    jaxwheel optimize-pressure --preset paper --drawbar 10 --torque paper --json opt_drawbar_paper.json
+    jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \
+        --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29 --braking-model kinematic \
+        --starts 2 --json fit.json --quiet
+
+Every number must agree to 1e-12 relative (text between numbers exactly), except the
+wall-clock ``seconds`` of the optimiser. A deliberate change of the model's numbers
+regenerates these files in its own commit, saying why.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from jaxwheel.cli import main
+
+GOLDEN = Path(__file__).parent / "golden"
+DATA = Path(__file__).parent.parent / "data" / "cmu_smooth_wheel_beta0.csv"
+RTOL = 1e-12
+#: Fields that measure the machine, not the model.
+VOLATILE_KEYS = {"seconds"}
+#: Fields holding a file path: only the file name is compared (the clone lives anywhere).
+PATH_KEYS = {"data"}
+NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def _close(a: float, b: float, where: str) -> None:
+    if math.isnan(a) and math.isnan(b):
+        return
+    assert a == b or abs(a - b) <= RTOL * max(abs(a), abs(b)), f"{where}: {a!r} != {b!r}"
+
+
+def _compare_json(new, old, where: str = "$") -> None:
+    if isinstance(old, dict):
+        assert isinstance(new, dict) and set(new) == set(old), f"{where}: keys {set(new) ^ set(old)}"
+        for key in old:
+            if key in PATH_KEYS:
+                assert Path(new[key]).name == Path(old[key]).name, f"{where}.{key}"
+            elif key not in VOLATILE_KEYS:
+                _compare_json(new[key], old[key], f"{where}.{key}")
+    elif isinstance(old, list):
+        assert isinstance(new, list) and len(new) == len(old), f"{where}: length"
+        for i, (a, b) in enumerate(zip(new, old, strict=True)):
+            _compare_json(a, b, f"{where}[{i}]")
+    elif isinstance(old, bool) or old is None or isinstance(old, str):
+        assert new == old, f"{where}: {new!r} != {old!r}"
+    else:
+        assert isinstance(new, (int, float)) and not isinstance(new, bool), f"{where}: {new!r}"
+        _close(float(new), float(old), where)
+
+
+def _compare_text(new: str, old: str, name: str) -> None:
+    """Text equal between the numbers, numbers equal to RTOL."""
+    assert NUMBER.split(new) == NUMBER.split(old), f"{name}: text differs"
+    for i, (a, b) in enumerate(zip(NUMBER.findall(new), NUMBER.findall(old), strict=True)):
+        _close(float(a), float(b), f"{name} number {i}")
+
+
+def _run(argv: list[str]) -> None:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        assert main(argv) == 0
+
+
+@pytest.fixture(scope="module")
+def paper_dir(tmp_path_factory):
+    # Run from the folder above with ``--out paper``: the report records its command line.
+    base = tmp_path_factory.mktemp("golden_paper")
+    with contextlib.chdir(base):
+        _run(["paper", "--out", "paper", "--slip-step", "0.25"])
+    return base / "paper"
+
+
+@pytest.mark.parametrize("name", ["paper_report.md", "static.csv", "sweep.csv"])
+def test_paper_text_outputs_unchanged(paper_dir, name):
+    new = (paper_dir / name).read_text(encoding="utf-8")
+    old = (GOLDEN / "paper" / name).read_text(encoding="utf-8")
+    _compare_text(new, old, name)
+
+
+def test_paper_json_unchanged(paper_dir):
+    new = json.loads((paper_dir / "paper_sweep.json").read_text(encoding="utf-8"))
+    old = json.loads((GOLDEN / "paper" / "paper_sweep.json").read_text(encoding="utf-8"))
+    _compare_json(new, old)
+
+
+@pytest.mark.parametrize(
+    ("golden", "argv"),
+    [
+        ("opt_tread.json", ["--slip", "0.2", "--torque", "tread", "--bounds", "1000", "30000"]),
+        ("opt_drawbar_paper.json", ["--drawbar", "10", "--torque", "paper"]),
+    ],
+)
+def test_optimize_pressure_json_unchanged(tmp_path, golden, argv):
+    out = tmp_path / golden
+    _run(["optimize-pressure", "--preset", "paper", *argv, "--json", str(out)])
+    _compare_json(json.loads(out.read_text()), json.loads((GOLDEN / golden).read_text()))
+
+
+def test_fit_json_unchanged(tmp_path):
+    out = tmp_path / "fit.json"
+    argv = ["fit", str(DATA), "--D", "0.116", "--b", "0.05", "--rigid"]
+    argv += ["--params", "k_phi", "n", "c", "phi", "k", "a_0", "a_1", "--set", "k_c=0", "phi=29"]
+    argv += ["--braking-model", "kinematic", "--starts", "2", "--json", str(out), "--quiet"]
+    _run(argv)
+    _compare_json(json.loads(out.read_text()), json.loads((GOLDEN / "fit.json").read_text()))
