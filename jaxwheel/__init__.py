@@ -5,28 +5,59 @@ Exploration Rover on Rough Terrain" (static deflection and sinkage, three-sectio
 contact patch, drawbar pull, torque and tractive efficiency), read as docs/model.md
 records, in JAX: jit-compiled, vmapped over slips and designs, and reverse-mode
 differentiable through its solvers by implicit differentiation.
+
+Two layers (docs/model.md, "Code map"):
+
+* the per-lane core, plain JAX that callers ``jit``/``vmap``/``grad`` themselves:
+  :func:`solve_static`, :func:`solve_dynamic` (and :func:`first_root`, the root finder
+  with its implicit VJP), with :func:`validate_inputs` / :func:`prepare_inputs` for the
+  eager checks and the dtype rule;
+* the batched convenience layer: :func:`static_state`, :func:`performance`,
+  :func:`sweep` (validated, broadcast, jitted, chunked).
 """
 
-from ._evaluate import performance as performance
-from ._evaluate import static_state as static_state
-from ._evaluate import sweep as sweep
+from ._batched import performance as performance
+from ._batched import static_state as static_state
+from ._batched import sweep as sweep
+from ._bekker import bekker_modulus as bekker_modulus
+from ._dynamic import Performance as Performance
+from ._dynamic import solve_dynamic as solve_dynamic
 from ._forces import SectionForces as SectionForces
+from ._forces import section_forces as section_forces
+from ._inputs import cast_tree as cast_tree
+from ._inputs import common_dtype as common_dtype
+from ._inputs import prepare_inputs as prepare_inputs
+from ._inputs import validate_inputs as validate_inputs
 from ._load import GRAVITY as GRAVITY
 from ._load import Load as Load
 from ._load import gravity_value as gravity_value
+from ._options import BRAKING_OPTIONS as BRAKING_OPTIONS
+from ._options import DEFAULT_OPTIONS as DEFAULT_OPTIONS
+from ._options import TORQUE_OPTIONS as TORQUE_OPTIONS
 from ._options import ModelOptions as ModelOptions
-from ._performance import Performance as Performance
 from ._presets import PAPER_PRESSURES as PAPER_PRESSURES
 from ._presets import paper_case as paper_case
 from ._presets import paper_soil as paper_soil
 from ._presets import paper_wheel as paper_wheel
 from ._profile import StressProfile as StressProfile
 from ._profile import stress_profile as stress_profile
+from ._quadrature import gauss_legendre as gauss_legendre
+from ._ranges import PARAMETER_RANGES as PARAMETER_RANGES
+from ._ranges import ParameterRange as ParameterRange
+from ._results import REASONS as REASONS
+from ._results import Reason as Reason
+from ._root import first_root as first_root
 from ._soil import Soil as Soil
 from ._soil_library import SOILS as SOILS
 from ._soil_library import SoilRecord as SoilRecord
 from ._soil_library import soil_preset as soil_preset
 from ._static import StaticState as StaticState
+from ._static import solve_static as solve_static
+from ._stress import SECTION_NAMES as SECTION_NAMES
+from ._stress import ContactGeometry as ContactGeometry
+from ._stress import contact_geometry as contact_geometry
+from ._validate import check_range as check_range
+from ._validate import is_concrete as is_concrete
 from ._validity import Validity as Validity
 from ._wheel import Wheel as Wheel
 

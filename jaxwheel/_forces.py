@@ -3,7 +3,7 @@ resistance R_w (eq 16, Wong's form).
 
 Each contact section is integrated with its own fixed Gauss–Legendre rule
 (:mod:`jaxwheel._quadrature`); the front arc is split at θ_m, where σ has a kink, so
-each integrand is smooth on its interval. With MODEL_NOTES' corrections (front integrals
+each integrand is smooth on its interval. With docs/model.md's readings (front integrals
 over [θ_t, θ_f]):
 
     F_z = rb∫_front (τ sinθ + σ cosθ) + σ_t b l_t + rb∫_rear (τ sinθ + σ cosθ)     (eq 13)
@@ -11,6 +11,7 @@ over [θ_t, θ_f]):
     R   = R_c + R_w,  R_c = rb∫_front σ sinθ                                        (eq 15)
     R_w = 3.581 b D² P_w ε (0.0349 θ_t° − sin 2θ_t) / (θ_t° (D − 2δ_t))             (eq 16)
     DP  = H − R                                                                     (eq 17)
+    η   = DP (1 − s) r / T                                                          (eq 18)
     T   = r²b∫_front τ + ℓ (r−δ_t) b ∫_flat τ/cos²θ
           + (r−δ_t)² b ∫_flat σ_t tanθ/cos²θ + r²b∫_rear τ                          (eq 19)
 
@@ -20,7 +21,6 @@ as printed) or ℓ = r (``torque="tread"``).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import jax
@@ -28,22 +28,25 @@ import jax.numpy as jnp
 
 from ._numerics import safe_div
 from ._options import ModelOptions
+from ._pytree import pytree_dataclass
 from ._quadrature import section_nodes
 from ._soil import Soil
 from ._stress import (
+    FLAT,
+    FRONT_BEFORE_PEAK,
+    FRONT_BEYOND_PEAK,
+    REAR_ARC,
+    SINGULAR_END,
     ContactGeometry,
-    shear_displacement_arc,
-    shear_displacement_flat,
+    contact_sections,
+    section_stress,
     shear_stress,
     sigma_flat,
-    sigma_front,
-    sigma_rear,
 )
 from ._wheel import Wheel
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class SectionForces:
     """Forces [N] and torques [N·m] by contact section.
 
@@ -75,28 +78,30 @@ class SectionForces:
         return self.T_front + self.T_flat + self.T_rear
 
 
+#: The arc pieces integrated as one batch, in row order; rows 1 and 2 share σ_r and
+#: eq 11, so one call of :func:`section_stress` serves both.
+_ARC_ROWS = (FRONT_BEYOND_PEAK, FRONT_BEFORE_PEAK, REAR_ARC)
+
+
 def _arc_integrals(g, soil, wheel, options):
     """Per-piece integrals over the three arc pieces, evaluated as one (3, q) batch.
 
-    Rows: 0 = front arc beyond the peak [θ_m', θ_f] (σ_f), 1 = front arc before the peak
-    [θ_t, θ_m'] (σ_r), 2 = rear arc [θ_r', −θ_t] (σ_r); θ_m' = clip(θ_m, θ_t, θ_f). Row 0
-    clusters its nodes at θ_f and row 2 at θ_r, where σ falls to zero like
-    (distance)^n. One batch instead of three calls keeps the traced graph (and compile
-    time) small. Returns ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ, each of shape (3,).
+    Rows (:data:`_ARC_ROWS`): 0 = front arc beyond the peak [θ_m', θ_f] (σ_f), 1 = front
+    arc before the peak [θ_t, θ_m'] (σ_r), 2 = rear arc [θ_r', −θ_t] (σ_r), with the
+    limits of :func:`contact_sections`. Row 0 clusters its nodes at θ_f and row 2 at θ_r,
+    where σ falls to zero like (distance)^n. One batch instead of three calls keeps the
+    traced graph (and compile time) small. Returns ∫(τ sinθ + σ cosθ), ∫τ cosθ,
+    ∫σ sinθ, ∫τ, each of shape (3,).
     """
-    tm = g.theta_m_front
-    pieces = (
-        section_nodes(tm, g.theta_f, options.quad_order, "b"),
-        section_nodes(g.theta_t, tm, options.quad_order, None),
-        section_nodes(g.theta_rear, -g.theta_t, options.quad_order, "a"),
-    )
+    limits = {code: (lo, hi) for code, lo, hi in contact_sections(g)}
+    pieces = [section_nodes(*limits[code], options.quad_order, SINGULAR_END[code]) for code in _ARC_ROWS]
     theta = jnp.stack([p[0] for p in pieces])
     w = jnp.stack([p[1] for p in pieces])
-    # Row 0 takes σ_f, rows 1–2 σ_r; each law is evaluated only on its own rows.
-    sigma = jnp.concatenate(
-        [sigma_front(theta[:1], g, soil, wheel), sigma_rear(theta[1:], g, soil, wheel)], axis=0
-    )
-    tau = shear_stress(sigma, shear_displacement_arc(theta, g, wheel, options), soil)
+    # Each stress law is evaluated only on its own rows.
+    sig_f, j_f = section_stress(FRONT_BEYOND_PEAK, theta[:1], g, soil, wheel, options)
+    sig_r, j_r = section_stress(FRONT_BEFORE_PEAK, theta[1:], g, soil, wheel, options)
+    sigma = jnp.concatenate([sig_f, sig_r], axis=0)
+    tau = shear_stress(sigma, jnp.concatenate([j_f, j_r], axis=0), soil)
     s, c = jnp.sin(theta), jnp.cos(theta)
     return (
         jnp.sum(w * (tau * s + sigma * c), axis=1),
@@ -123,8 +128,9 @@ def section_forces(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelO
 
     # Flat section: x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ.
     theta, w = section_nodes(-g.theta_t, g.theta_t, options.quad_order)
-    sig_t = sigma_flat(g, soil, wheel)
-    tau_t = shear_stress(sig_t, shear_displacement_flat(theta, g, wheel, options), soil)
+    sig_t = sigma_flat(g, soil, wheel)  # uniform: a scalar keeps the flat moment exact
+    _, j_t = section_stress(FLAT, theta, g, soil, wheel, options)
+    tau_t = shear_stress(sig_t, j_t, soil)
     sec2 = 1.0 / jnp.cos(theta) ** 2
     flat_shear = jnp.sum(w * tau_t * sec2)
     flat_moment = jnp.sum(w * sig_t * jnp.tan(theta) * sec2)  # zero by symmetry; kept as printed
@@ -154,3 +160,19 @@ def flexing_resistance(wheel: Wheel, theta_t: jax.Array, delta_t: jax.Array) -> 
     if wheel.rigid:
         return jnp.zeros_like(theta_t)
     return jnp.where(theta_t > 0, safe_div(num, den), 0.0)
+
+
+def total_resistance(R_c: jax.Array, R_w: jax.Array) -> jax.Array:
+    """R = R_c + R_w [N]: compaction plus flexing resistance (eq 15)."""
+    return R_c + R_w
+
+
+def drawbar_pull(H: jax.Array, R: jax.Array) -> jax.Array:
+    """DP = H − R [N]: thrust less total resistance (eq 17)."""
+    return H - R
+
+
+def tractive_efficiency(DP: jax.Array, T: jax.Array, slip: jax.Array, r: jax.Array) -> jax.Array:
+    """η = DP (1 − s) r / T [-] (eq 18): drawbar power over axle power, DP v / (T ω) with
+    v = (1 − s) r ω (eq 9). Meaningful for driving slip 0 ≤ s ≤ 1; 0 where T = 0."""
+    return safe_div(DP * (1.0 - slip) * r, T, fill=0.0)

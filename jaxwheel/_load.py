@@ -5,6 +5,7 @@ from __future__ import annotations
 from jax.typing import ArrayLike
 
 from ._pytree import pytree_dataclass
+from ._ranges import check_eager
 from ._validate import check_range
 
 #: Surface gravities [m/s²] accepted by name.
@@ -45,7 +46,8 @@ class Load:
         self.validate()
 
     def validate(self) -> None:
-        check_range("Load", "W", self.W, lo=0.0, lo_open=True, unit="N")
+        """Raise ``ValueError`` for a concrete W out of range (:data:`jaxwheel.PARAMETER_RANGES`)."""
+        check_eager(load=self)
 
     @classmethod
     def from_mass(cls, mass: ArrayLike, gravity: str | float = "earth") -> Load:

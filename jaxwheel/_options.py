@@ -1,4 +1,4 @@
-"""Static model options (readings of the paper that are choices, MODEL_NOTES)."""
+"""Static model options (readings of the paper that are choices, docs/model.md)."""
 
 from __future__ import annotations
 
@@ -40,3 +40,7 @@ class ModelOptions:
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo or v > 4096:
                 raise ValueError(f"ModelOptions.{name} = {v!r} is outside the valid range [{lo}, 4096]")
+
+
+#: The default options (the paper's readings, the default solver sizes).
+DEFAULT_OPTIONS = ModelOptions()

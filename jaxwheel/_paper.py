@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._evaluate import static_state as jw_static_state
-from ._evaluate import sweep as jw_sweep
+from ._batched import static_state as jw_static_state
+from ._batched import sweep as jw_sweep
 from ._load import Load, gravity_value
 from ._options import ModelOptions
 from ._presets import PAPER_PRESSURES, paper_soil, paper_wheel

@@ -3,15 +3,16 @@
 The profile is read off a :func:`jaxwheel.performance` result: its entry angle θ_f and
 static state fix the contact geometry (eqs 6–8), and the stress functions of
 :mod:`jaxwheel._stress` give σ and τ on each contact section exactly as the force
-integrals use them (Table 1 read as one field, MODEL_NOTES):
+integrals use them (Table 1 read as one field, docs/model.md):
 
     rear arc   θ_r ≤ θ < −θ_t : σ_r, j from eq 11   (only when θ_r < −θ_t)
     flat       −θ_t ≤ θ < θ_t : σ_t, j from eq 12   (only for a flexible wheel)
     front arc  θ_t ≤ θ < θ_m  : σ_r, j from eq 11   (only when θ_m > θ_t)
                θ_m ≤ θ ≤ θ_f  : σ_f, j from eq 11
 
-Nothing here is a second implementation of the physics: only the choice of which stress
-function applies where, which mirrors :func:`jaxwheel._forces.section_forces`. The
+Nothing here is a second implementation of the physics: the section limits and the
+stress law of each section come from :func:`jaxwheel._stress.contact_sections` and
+:func:`jaxwheel._stress.section_stress`, exactly as the force integrals use them. The
 helper runs eagerly on concrete values (it samples each section that has non-zero
 length), so it is meant for plotting and inspection, not for use inside ``jax.jit``.
 """
@@ -25,24 +26,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
-from ._evaluate import DEFAULT_OPTIONS, performance
+from ._batched import performance
+from ._dynamic import Performance
 from ._load import Load
-from ._options import ModelOptions
-from ._performance import Performance
+from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._soil import Soil
-from ._stress import (
-    contact_geometry,
-    shear_displacement_arc,
-    shear_displacement_flat,
-    shear_stress,
-    sigma_flat,
-    sigma_front,
-    sigma_rear,
-)
+from ._stress import SECTION_NAMES, contact_geometry, contact_sections, section_stress, shear_stress
 from ._wheel import Wheel
-
-#: Section codes of :attr:`StressProfile.section`.
-SECTION_NAMES: tuple[str, ...] = ("rear arc", "flat", "front arc (sigma_r)", "front arc (sigma_f)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -106,18 +96,10 @@ def _sample(pieces: list[tuple[int, float, float]], n_points: int) -> tuple[np.n
 def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     """σ, τ, j at angles θ with section codes (see :data:`SECTION_NAMES`)."""
     g = contact_geometry(z_flat, soil, wheel, static, slip)
-    flat = code == 1
-    sig_t = jnp.broadcast_to(sigma_flat(g, soil, wheel), theta.shape)
-    sigma = jnp.where(
-        flat,
-        sig_t,
-        jnp.where(code == 3, sigma_front(theta, g, soil, wheel), sigma_rear(theta, g, soil, wheel)),
-    )
-    j = jnp.where(
-        flat,
-        shear_displacement_flat(theta, g, wheel, options),
-        shear_displacement_arc(theta, g, wheel, options),
-    )
+    sigma, j = jnp.zeros_like(theta), jnp.zeros_like(theta)
+    for c in range(len(SECTION_NAMES)):
+        sig_c, j_c = section_stress(c, theta, g, soil, wheel, options)
+        sigma, j = jnp.where(code == c, sig_c, sigma), jnp.where(code == c, j_c, j)
     return sigma, shear_stress(sigma, j, soil), j
 
 
@@ -183,14 +165,9 @@ def stress_profile(
             empty, empty, empty, empty, np.zeros(0, int), *(4 * [float("nan")]), False, result
         )
 
-    tm = min(max(theta_m, theta_t), theta_f)  # θ_m clipped to the front arc (ContactGeometry.theta_m_front)
-    pieces = [  # (code, a, b); half-open on the right except the last
-        (0, theta_r, -theta_t) if has_rear else None,
-        (1, -theta_t, theta_t) if theta_t > 0 else None,
-        (2, theta_t, tm) if tm > theta_t else None,
-        (3, tm, theta_f),
-    ]
-    pieces = [p for p in pieces if p is not None and p[2] > p[1]]
+    # The sections of non-zero length; half-open on the right except the last.
+    pieces = [(code, _scalar(lo), _scalar(hi)) for code, lo, hi in contact_sections(g)]
+    pieces = [p for p in pieces if p[2] > p[1]]
     theta_np, code_np = _sample(pieces, n_points)
     sigma, tau, j = _profile_values(
         jnp.asarray(theta_np, jnp.result_type(wheel.D)),

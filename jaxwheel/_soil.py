@@ -4,14 +4,12 @@ deformation, Wong–Reece stress-peak parameters."""
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import jax
-import numpy as np
 from jax.typing import ArrayLike
 
 from ._pytree import pytree_dataclass
-from ._validate import _fmt, all_concrete, check_range
+from ._ranges import check_eager
 
 
 @pytree_dataclass
@@ -57,32 +55,11 @@ class Soil:
         """Raise ``ValueError`` for a concrete non-physical value (named, with its range).
 
         Traced fields are skipped (inside jit/vmap the result's flags report instead).
-        The checks that need the wheel width (k_c/b + k_φ > 0) are made by the entry
-        points, which see soil and wheel together.
+        The ranges are the ``Soil`` rows of :data:`jaxwheel.PARAMETER_RANGES`; those that
+        need the wheel width (k_c/b + k_φ > 0) are checked by
+        :func:`jaxwheel.validate_inputs`, which sees soil and wheel together.
         """
-        check_range("Soil", "c", self.c, lo=0.0, unit="Pa")
-        check_range("Soil", "phi", self.phi, lo=0.0, hi=math.pi / 2, lo_open=True, hi_open=True, unit="rad")
-        check_range("Soil", "k_c", self.k_c, unit="N/m^(n+1)")
-        check_range("Soil", "k_phi", self.k_phi, unit="N/m^(n+2)")
-        if all_concrete(self.k_c, self.k_phi):
-            # k_c/b + k_φ > 0 for some width b > 0 needs k_c > 0 or k_φ > 0.
-            kc, kphi = np.broadcast_arrays(np.asarray(self.k_c, float), np.asarray(self.k_phi, float))
-            both = (kc <= 0) & (kphi <= 0)
-            if np.any(both):
-                raise ValueError(
-                    f"Soil.k_c = {_fmt(kc[both])} N/m^(n+1) and Soil.k_phi = {_fmt(kphi[both])} N/m^(n+2) "
-                    "make the Bekker pressure (k_c/b + k_phi) z^n non-positive for every width b; "
-                    "valid range: k_c > 0 or k_phi > 0"
-                )
-        # (3 − n) in eq 2 and in Bekker's rigid-wheel sinkage must stay positive.
-        check_range("Soil", "n", self.n, lo=0.0, hi=3.0, lo_open=True, hi_open=True)
-        check_range("Soil", "k", self.k, lo=0.0, lo_open=True, unit="m")
-        check_range("Soil", "lam", self.lam, lo=0.0, hi=1.0)
-        check_range("Soil", "a_0", self.a_0, lo=0.0, hi=1.0)
-        check_range("Soil", "a_1", self.a_1, lo=-1.0, hi=1.0)
-        # θ_m = (a_0 + a_1 s) θ_f must stay inside [0, θ_f] for every s in [-1, 1].
-        check_range("Soil", "a_0 + |a_1|", abs(self.a_1) + self.a_0, hi=1.0)
-        check_range("Soil", "a_0 - |a_1|", self.a_0 - abs(self.a_1), lo=0.0)
+        check_eager(soil=self)
 
     @property
     def phi_deg(self) -> jax.Array:

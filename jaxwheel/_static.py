@@ -1,4 +1,4 @@
-"""Static deflection and sinkage (seed paper Sec 3.1, eqs 1–4, as read in MODEL_NOTES).
+"""Static deflection and sinkage (seed paper Sec 3.1, eqs 1–4, as read in docs/model.md).
 
 At rest the load W is carried by the flat section (F_w = P_w b l_t) and by the two
 circular arcs beside it (2 F_s):
@@ -10,7 +10,7 @@ circular arcs beside it (2 F_s):
     z0  = (P_w / (k_c/L + k_φ))^{1/n},  L = min(l_t, b)                    (eq 4)
 
 The unknown is solved as the deflection angle θ_t ∈ [0.5°, 90°] (a scan uniform in θ_t
-resolves small deflections well), by :func:`jaxwheel._root.first_root`, in two brackets
+resolves small deflections well), by :func:`jaxwheel.first_root`, in two brackets
 split at the kink of F_z0 where l_t = b (eq 4), 128 scan points each. If the
 residual is already non-negative at θ_t = 0.5°, the smallest root lies below the cut and
 the wheel is rigid (Sec 3.1): δ_t = l_t = θ_t = 0 and z0 is Bekker's closed form with
@@ -31,9 +31,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._bekker import bekker_modulus, rigid_max_load, rigid_static_sinkage
 from ._load import Load
 from ._numerics import safe_div, safe_pow, safe_sqrt
-from ._options import ModelOptions
+from ._options import DEFAULT_OPTIONS, ModelOptions
+from ._pytree import pytree_dataclass
 from ._root import first_root
 from ._soil import Soil
 from ._wheel import Wheel
@@ -46,8 +48,7 @@ RIGID_CUT_RAD = math.radians(0.5)
 STATIC_SCAN_POINTS = 128
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class StaticState:
     """Result of the static solve. Lengths in m, angles in rad, forces in N.
 
@@ -79,10 +80,17 @@ class StaticState:
         """Static sinkage of the undeformed wheel circle, z0 + δ_t [m]."""
         return self.z0 + self.delta_t
 
+    def masked(self) -> StaticState:
+        """NaN in the length/angle fields of lanes without a static equilibrium.
 
-def pressure_modulus(soil: Soil, length: jax.Array) -> jax.Array:
-    """Bekker's k_c/L + k_φ [N/m^(n+2)] for a loaded patch of smaller dimension L [m]."""
-    return safe_div(soil.k_c, length, fill=0.0) + soil.k_phi
+        :func:`solve_static` keeps finite placeholders there (downstream code and
+        gradients need finite values in every lane); public results are masked.
+        """
+        nan = jnp.asarray(jnp.nan, self.z0.dtype)
+        m = lambda x: jnp.where(self.feasible, x, nan)  # noqa: E731
+        return dataclasses.replace(
+            self, delta_t=m(self.delta_t), l_t=m(self.l_t), theta_t=m(self.theta_t), z0=m(self.z0)
+        )
 
 
 def flat_length_scale(wheel: Wheel, l_t: jax.Array) -> jax.Array:
@@ -90,37 +98,33 @@ def flat_length_scale(wheel: Wheel, l_t: jax.Array) -> jax.Array:
     return jnp.minimum(l_t, wheel.b)
 
 
-def static_load(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> jax.Array:
-    """F_z0 [N] at deflection angle θ_t [rad] (eqs 1–4). θ_t must be > 0."""
+def flat_patch(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """δ_t, l_t and z0 [m] of a flat section of half-angle θ_t [rad] (eqs 3, 4).
+
+    δ_t = r(1 − cos θ_t) = 2r sin²(θ_t/2) (no cancellation at small θ_t),
+    l_t = 2r sin θ_t, z0 = (P_w / (k_c/L + k_φ))^{1/n} with L = min(l_t, b).
+    """
     r = wheel.r
-    delta = 2.0 * r * jnp.sin(0.5 * theta_t) ** 2  # = r(1 − cos θ_t), no cancellation
+    delta_t = 2.0 * r * jnp.sin(0.5 * theta_t) ** 2
     l_t = 2.0 * r * jnp.sin(theta_t)
     L = flat_length_scale(wheel, l_t)
-    z0 = safe_pow(safe_div(wheel.P_w, pressure_modulus(soil, L)), 1.0 / soil.n)
+    z0 = safe_pow(safe_div(wheel.P_w, bekker_modulus(soil, L)), 1.0 / soil.n)
+    return delta_t, l_t, z0
+
+
+def static_load(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> jax.Array:
+    """F_z0 [N] at deflection angle θ_t [rad] (eqs 1–4). θ_t must be > 0."""
+    delta, l_t, z0 = flat_patch(theta_t, soil, wheel)
     n = soil.n
     zd = z0 + delta
     bracket = ((3.0 - n) * (safe_pow(zd, 1.5) - safe_pow(delta, 1.5)) - 3.0 * z0 * safe_sqrt(delta)) / 3.0
-    F_s = wheel.b * pressure_modulus(soil, l_t) * jnp.sqrt(wheel.D) * safe_pow(zd, n - 1.0) * bracket
+    F_s = wheel.b * bekker_modulus(soil, l_t) * jnp.sqrt(wheel.D) * safe_pow(zd, n - 1.0) * bracket
     return wheel.P_w * wheel.b * l_t + 2.0 * F_s
 
 
 def _static_residual(theta_t, args, options):
     soil, wheel, load = args
     return static_load(theta_t, soil, wheel) - load.W
-
-
-def rigid_static_sinkage(soil: Soil, wheel: Wheel, load: Load) -> jax.Array:
-    """Bekker's static sinkage with both arcs loaded: 2 F_s(z0, δ=0) = W [m]."""
-    k = soil.k_c / wheel.b + soil.k_phi
-    n = soil.n
-    return (3.0 * load.W / (2.0 * (3.0 - n) * wheel.b * k * jnp.sqrt(wheel.D))) ** (2.0 / (2.0 * n + 1.0))
-
-
-def rigid_max_load(soil: Soil, wheel: Wheel) -> jax.Array:
-    """The load at which the rigid static sinkage reaches the axle, z0 = r [N]."""
-    k = soil.k_c / wheel.b + soil.k_phi
-    n = soil.n
-    return 2.0 * (3.0 - n) * wheel.b * k * jnp.sqrt(wheel.D) * wheel.r ** ((2.0 * n + 1.0) / 2.0) / 3.0
 
 
 def kink_angle(wheel: Wheel) -> jax.Array:
@@ -145,11 +149,23 @@ def flexible_max_load(soil: Soil, wheel: Wheel) -> jax.Array:
     return jnp.max(jax.vmap(lambda th: static_load(th, soil, wheel))(thetas))
 
 
-def solve_static_raw(soil: Soil, wheel: Wheel, load: Load, options: ModelOptions) -> StaticState:
-    """Static state with finite placeholders (the rigid state) where infeasible.
+def solve_static(
+    soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
+) -> StaticState:
+    """Static state of one lane (scalar fields): the per-lane core of Sec 3.1.
 
-    Internal: downstream code needs finite values in every lane; the public
-    :func:`static_state` masks infeasible lanes with NaN.
+    Plain JAX: not jitted, not validated, vmappable and reverse-mode differentiable in
+    every float field (implicit differentiation through the root find; forward mode is
+    not available through ``jax.custom_vjp``). Where no static equilibrium exists,
+    ``feasible`` is False and the lengths hold finite placeholders (the rigid state) so
+    that downstream code and gradients stay NaN-free: call :meth:`StaticState.masked`
+    before showing them. :func:`jaxwheel.static_state` is the validated, batched,
+    jitted convenience on top.
+
+    >>> import jaxwheel as jw
+    >>> soil, wheels, load = jw.paper_case()
+    >>> bool(jw.solve_static(soil, wheels[2], load).feasible)
+    True
     """
     dtype = jnp.result_type(wheel.D)
     zero = jnp.zeros((), dtype)
@@ -191,10 +207,7 @@ def solve_static_raw(soil: Soil, wheel: Wheel, load: Load, options: ModelOptions
     flexible = (~below_cut) & found
     theta_t = jnp.where(flexible, theta_t, zero)
     r = wheel.r
-    delta_t = 2.0 * r * jnp.sin(0.5 * theta_t) ** 2
-    l_t = 2.0 * r * jnp.sin(theta_t)
-    L = flat_length_scale(wheel, l_t)
-    z0_flex = safe_pow(safe_div(wheel.P_w, pressure_modulus(soil, L)), 1.0 / soil.n)
+    delta_t, l_t, z0_flex = flat_patch(theta_t, soil, wheel)
     z0 = jnp.where(flexible, z0_flex, z0_rigid)
     # The static sinkage of the circle must stay above the axle (as for a rigid wheel).
     feasible = (flexible & (z0_flex + delta_t < r)) | (rigid & rigid_ok)
@@ -207,13 +220,4 @@ def solve_static_raw(soil: Soil, wheel: Wheel, load: Load, options: ModelOptions
         feasible=feasible,
         bottomed_out=flexible & (delta_t > wheel.h),
         max_load=jnp.where(rigid, rigid_max_load(soil, wheel), flexible_max_load(soil, wheel)),
-    )
-
-
-def mask_static(state: StaticState) -> StaticState:
-    """NaN in the length/angle fields of lanes without a static equilibrium."""
-    nan = jnp.asarray(jnp.nan, state.z0.dtype)
-    m = lambda x: jnp.where(state.feasible, x, nan)  # noqa: E731
-    return dataclasses.replace(
-        state, delta_t=m(state.delta_t), l_t=m(state.l_t), theta_t=m(state.theta_t), z0=m(state.z0)
     )

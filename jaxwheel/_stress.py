@@ -1,7 +1,8 @@
 """Normal stress σ(θ), shear displacement j(θ) and shear stress τ(θ) (eqs 5–12, Table 1).
 
 θ is measured from the downward vertical through the axle, positive toward the front.
-Contact sections (MODEL_NOTES, Table 1 read as one field):
+Contact sections (docs/model.md, Table 1 read as one field; :func:`contact_sections` and
+:func:`section_stress` are the one place that says which law applies where):
 
     front arc   θ_t ≤ θ ≤ θ_f : σ_f on [θ_m, θ_f], σ_r on [θ_t, θ_m) when θ_m > θ_t
     flat        −θ_t ≤ θ < θ_t : σ_t (uniform)
@@ -23,19 +24,18 @@ locked wheel; eq 12 keeps its form with that j(θ_t).
 
 from __future__ import annotations
 
-import dataclasses
-
 import jax
 import jax.numpy as jnp
 
+from ._bekker import bekker_modulus
 from ._numerics import safe_div, safe_pow, safe_sqrt, shear_mobilisation
 from ._options import ModelOptions
+from ._pytree import pytree_dataclass
 from ._soil import Soil
 from ._wheel import Wheel
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class ContactGeometry:
     """Angles [rad] and depths [m] of one dynamic contact patch.
 
@@ -108,7 +108,7 @@ def _cos_difference(a, b):
 
 def peak_stress(soil: Soil, wheel: Wheel) -> jax.Array:
     """σ_m = r^n (k_c/b + k_φ) [Pa] (eq 5)."""
-    return wheel.r**soil.n * (soil.k_c / wheel.b + soil.k_phi)
+    return wheel.r**soil.n * bekker_modulus(soil, wheel.b)
 
 
 def sigma_front(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
@@ -125,8 +125,7 @@ def sigma_rear(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array
 
 def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
     """σ_t [Pa], uniform on the flat section; 0 for a rigid wheel (l_t = 0) (eq 5)."""
-    L = jnp.minimum(g.l_t, wheel.b)
-    modulus = safe_div(soil.k_c, L, fill=0.0) + soil.k_phi
+    modulus = bekker_modulus(soil, jnp.minimum(g.l_t, wheel.b))  # L = min(l_t, b), eq 4
     return jnp.where(g.l_t > 0, modulus, 0.0) * safe_pow(g.z_flat, soil.n)
 
 
@@ -153,3 +152,48 @@ def shear_displacement_flat(theta, g: ContactGeometry, wheel: Wheel, options: Mo
 def shear_stress(sigma, j, soil: Soil) -> jax.Array:
     """τ = sign(j)(c + σ tan φ)(1 − exp(−|j|/k)) [Pa] (eq 10, odd in j)."""
     return (soil.c + sigma * jnp.tan(soil.phi)) * shear_mobilisation(j, soil.k)
+
+
+#: Section codes, in θ order from the rear end of contact to θ_f (Table 1).
+REAR_ARC, FLAT, FRONT_BEFORE_PEAK, FRONT_BEYOND_PEAK = 0, 1, 2, 3
+#: Their names, indexed by code.
+SECTION_NAMES: tuple[str, ...] = ("rear arc", "flat", "front arc (sigma_r)", "front arc (sigma_f)")
+#: The patch end at which each section's stress falls to zero like (distance)^n (for
+#: clustered quadrature nodes, :func:`jaxwheel._quadrature.section_nodes`), or None.
+SINGULAR_END: dict[int, str | None] = {
+    REAR_ARC: "a",
+    FLAT: None,
+    FRONT_BEFORE_PEAK: None,
+    FRONT_BEYOND_PEAK: "b",
+}
+
+
+def contact_sections(g: ContactGeometry) -> tuple[tuple[int, jax.Array, jax.Array], ...]:
+    """(code, θ_lo, θ_hi) of each contact section, in θ order (Table 1 as one field).
+
+    rear arc [θ_r', −θ_t], flat [−θ_t, θ_t], front arc before the peak [θ_t, θ_m'] and
+    beyond it [θ_m', θ_f], with θ_r' = min(θ_r, −θ_t) and θ_m' = clip(θ_m, θ_t, θ_f): a
+    section that is absent has zero length.
+    """
+    tm = g.theta_m_front
+    return (
+        (REAR_ARC, g.theta_rear, -g.theta_t),
+        (FLAT, -g.theta_t, g.theta_t),
+        (FRONT_BEFORE_PEAK, g.theta_t, tm),
+        (FRONT_BEYOND_PEAK, tm, g.theta_f),
+    )
+
+
+def section_stress(
+    code: int, theta: jax.Array, g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions
+) -> tuple[jax.Array, jax.Array]:
+    """Normal stress σ [Pa] and shear displacement j [m] at angles θ of section ``code``.
+
+    σ_f beyond the peak, σ_r before it and on the rear arc, σ_t on the flat; j from
+    eq 11 on the arcs and eq 12 on the flat. ``code`` is a Python int (static).
+    """
+    if code == FLAT:
+        sigma = jnp.broadcast_to(sigma_flat(g, soil, wheel), jnp.shape(theta))
+        return sigma, shear_displacement_flat(theta, g, wheel, options)
+    law = sigma_front if code == FRONT_BEYOND_PEAK else sigma_rear
+    return law(theta, g, soil, wheel), shear_displacement_arc(theta, g, wheel, options)

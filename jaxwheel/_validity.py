@@ -2,7 +2,7 @@
 
 Inside jit/vmap nothing raises: each lane carries these flags as data, so one bad lane
 does not kill a sweep (optimistix ``throw=False`` and result codes). See docs/model.md,
-"Validity flags".
+"Validity flags"; their text is in :mod:`jaxwheel._results`.
 """
 
 from __future__ import annotations
@@ -13,9 +13,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._pytree import pytree_dataclass
+from ._results import messages, reason_codes
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+
+@pytree_dataclass
 class Validity:
     """Boolean flags (arrays broadcasting like the result).
 
@@ -60,9 +62,13 @@ class Validity:
     def reasons(self) -> list[str]:
         """Human-readable reasons for a single (scalar) concrete result.
 
-        For a batch, select one lane first, e.g.
-        ``jax.tree_util.tree_map(lambda x: x[i], result.validity).reasons()``.
+        The messages of :meth:`codes` (:data:`jaxwheel.REASONS`). For a batch, select one
+        lane first, e.g. ``jax.tree_util.tree_map(lambda x: x[i], result.validity).reasons()``.
         """
+        return messages(self.codes())
+
+    def codes(self) -> list[str]:
+        """Reason codes (keys of :data:`jaxwheel.REASONS`) for a single concrete result."""
         values = {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
         if any(v.size != 1 for v in values.values()):
             shape = np.broadcast_shapes(*(v.shape for v in values.values()))
@@ -71,28 +77,7 @@ class Validity:
                 "select a lane first, e.g. jax.tree_util.tree_map(lambda x: x[i], validity)"
             )
         flags = {name: bool(v.item()) for name, v in values.items()}
-        out = []
-        if not flags["static_feasible"] and flags["rigid"]:
-            # Rigid (asked for, or θ_t < 0.5°): Bekker's static sinkage reaches the axle.
-            out.append("no static equilibrium: as a rigid wheel it would sink to its axle (z0 >= r)")
-        elif not flags["static_feasible"]:
-            out.append(
-                "no static equilibrium: the wheel cannot carry the load with its static sinkage "
-                "above the axle (see StaticState.max_load)"
-            )
-        elif not flags["dynamic_found"]:
-            out.append("no dynamic equilibrium with sinkage below the axle (z <= r)")
-        if flags["bottomed_out"]:
-            out.append("bottomed out: deflection delta_t exceeds the deformable height h")
-        if flags["eta_exceeds_one"]:
-            out.append("eta > 1: power balance violated (torque option 'paper', see docs/model.md)")
-        if not flags["slip_in_range"]:
-            out.append("slip outside [-1, 1]")
-        if not flags["params_in_range"]:
-            out.append("a soil, wheel or load parameter is outside its valid range (traced input)")
-        if flags["braking"]:
-            out.append("braking slip: tractive efficiency not applicable")
-        return out
+        return reason_codes(flags)
 
     def all(self) -> Validity:
         """Reduce every flag over all axes (any for faults, all for the good ones)."""

@@ -8,7 +8,7 @@ import math
 from jax.typing import ArrayLike
 
 from ._pytree import pytree_dataclass
-from ._validate import check_range
+from ._ranges import check_eager
 
 
 @pytree_dataclass
@@ -46,12 +46,7 @@ class Wheel:
 
     def validate(self) -> None:
         """Raise ``ValueError`` for a concrete non-physical value (named, with its range)."""
-        check_range("Wheel", "D", self.D, lo=0.0, lo_open=True, unit="m")
-        check_range("Wheel", "b", self.b, lo=0.0, lo_open=True, unit="m")
-        if not self.rigid:
-            check_range("Wheel", "P_w", self.P_w, lo=0.0, lo_open=True, unit="Pa")
-        check_range("Wheel", "h", self.h, lo=0.0, lo_open=True, unit="m")
-        check_range("Wheel", "k_e", self.k_e, lo=0.0)
+        check_eager(wheel=self)
 
     @classmethod
     def rigid_wheel(cls, D: ArrayLike, b: ArrayLike) -> Wheel:

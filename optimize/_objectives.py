@@ -13,7 +13,7 @@ recompile; its sizes are static fields):
   static solve is shared);
 * :class:`EtaAtDrawbar` — η at the operating point where the wheel delivers a required
   drawbar pull: s* is the smallest s ∈ [0, 1] with DP(s) = DP_req, found by
-  :func:`jaxwheel._root.first_root` (a fixed-cost bracket scan and Illinois refinement) on the
+  :func:`jaxwheel.first_root` (a fixed-cost bracket scan and Illinois refinement) on the
   module-level residual :func:`_drawbar_residual`, and differentiated implicitly:
   ds*/dθ = −(∂DP/∂s)⁻¹ ∂DP/∂θ at s*. The total derivative of η(s*(θ), θ) then follows by
   the chain rule. Forward mode is not available through ``jax.custom_vjp``.
@@ -38,14 +38,18 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
-from jaxwheel._load import Load
-from jaxwheel._options import ModelOptions
-from jaxwheel._performance import performance_raw
-from jaxwheel._root import first_root
-from jaxwheel._soil import Soil
-from jaxwheel._static import StaticState, solve_static_raw
-from jaxwheel._validate import check_range, is_concrete
-from jaxwheel._wheel import Wheel
+from jaxwheel import (
+    Load,
+    ModelOptions,
+    Soil,
+    StaticState,
+    Wheel,
+    check_range,
+    first_root,
+    is_concrete,
+    solve_dynamic,
+    solve_static,
+)
 
 DEFAULT_OPTIONS = ModelOptions()
 
@@ -152,8 +156,8 @@ class EtaAtSlip:
     def evaluate(
         self, soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
     ) -> ObjectiveEval:
-        static = solve_static_raw(soil, wheel, load, options)
-        p = performance_raw(soil, wheel, load, static, self.slip, options)
+        static = solve_static(soil, wheel, load, options)
+        p = solve_dynamic(soil, wheel, load, static, self.slip, options)
         W = jnp.asarray(load.W, p.eta.dtype)
         return _record(p.eta, p.slip, p.eta, W, static, wheel, load, p, jnp.ones((), bool))
 
@@ -191,13 +195,13 @@ class MeanEtaOverBand:
     def evaluate(
         self, soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
     ) -> ObjectiveEval:
-        static = solve_static_raw(soil, wheel, load, options)
+        static = solve_static(soil, wheel, load, options)
         x, w = _unit_gauss_legendre(self.order)
         dtype = jnp.result_type(wheel.D)
         s0 = jnp.asarray(self.s0, dtype)
         s1 = jnp.asarray(self.s1, dtype)
         slips = s0 + (s1 - s0) * jnp.asarray(x, dtype)
-        p = jax.vmap(lambda s: performance_raw(soil, wheel, load, static, s, options))(slips)
+        p = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, options))(slips)
         value = jnp.sum(jnp.asarray(w, dtype) * p.eta)  # weights sum to 1: a mean
         W = jnp.asarray(load.W, dtype)
         return _record(value, 0.5 * (s0 + s1), jnp.max(p.eta), W, static, wheel, load, p, jnp.ones((), bool))
@@ -213,7 +217,7 @@ def _unit_gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
 def _drawbar_residual(slip, args, options):
     """DP(s) − DP_req [N]: the residual whose first root in s is the operating slip."""
     soil, wheel, load, static, dp_required = args
-    return performance_raw(soil, wheel, load, static, slip, options).DP - dp_required
+    return solve_dynamic(soil, wheel, load, static, slip, options).DP - dp_required
 
 
 @jax.tree_util.register_dataclass
@@ -221,7 +225,7 @@ def _drawbar_residual(slip, args, options):
 class EtaAtDrawbar:
     """η at the smallest slip s* ∈ [0, 1] with DP(s*) = ``DP_required`` [N].
 
-    s* comes from :func:`jaxwheel._root.first_root` (``scan_points`` points then
+    s* comes from :func:`jaxwheel.first_root` (``scan_points`` points then
     ``refine_steps`` Illinois steps, fixed cost under vmap) and is differentiated by the
     implicit function theorem. If DP(0) ≥ DP_req already, s* = 0. If no s ≤ 1 reaches
     DP_req the design is flagged (``reachable = False``) and η is NaN.
@@ -253,7 +257,7 @@ class EtaAtDrawbar:
     def evaluate(
         self, soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
     ) -> ObjectiveEval:
-        static = solve_static_raw(soil, wheel, load, options)
+        static = solve_static(soil, wheel, load, options)
         dtype = jnp.result_type(wheel.D)
         dp_req = jnp.asarray(self.DP_required, dtype)
         s_star, found = first_root(
@@ -267,7 +271,7 @@ class EtaAtDrawbar:
         )
         # η at s*, and DP at s = 1 for the reachability margin, in one vmapped call (one
         # traced copy of the model instead of two: it halves this part of the compile).
-        both = jax.vmap(lambda s: performance_raw(soil, wheel, load, static, s, options))(
+        both = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, options))(
             jnp.stack([s_star, jnp.ones((), dtype)])
         )
         p = jax.tree_util.tree_map(lambda x: x[0], both)

@@ -53,11 +53,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from jaxwheel._evaluate import _cast, _check_inputs, _dtype_of
-from jaxwheel._load import Load
-from jaxwheel._options import ModelOptions
-from jaxwheel._soil import Soil
-from jaxwheel._wheel import Wheel
+from jaxwheel import Load, ModelOptions, Soil, Wheel, cast_tree, common_dtype, validate_inputs
 
 from ._constraints import CONSTRAINTS, admissible, margins, penalty, satisfied, violated
 from ._objectives import Objective, ObjectiveEval
@@ -290,7 +286,7 @@ def _no_optimum(common: dict, evaluations: int, n_fields: int, message: str) -> 
 def _prepare(soil, wheel, load, objective, options, torque):
     if not hasattr(objective, "evaluate") or not hasattr(objective, "cost"):
         raise TypeError(f"objective must be one of optimize's objectives, got {type(objective).__name__}")
-    _check_inputs(soil, wheel, load, None)
+    validate_inputs(soil, wheel, load, None)
     if wheel.rigid:
         raise ValueError("wheel.rigid = True: a rigid wheel has no pressure P_w to optimise")
     for name, tree in (("soil", soil), ("wheel", wheel), ("load", load)):
@@ -299,12 +295,12 @@ def _prepare(soil, wheel, load, objective, options, torque):
                 raise ValueError(f"{name} must have scalar fields (one design), got shape {np.shape(leaf)}")
     if torque is not None:
         options = dataclasses.replace(options, torque=torque)
-    dtype = _dtype_of(soil, wheel, load)
+    dtype = common_dtype(soil, wheel, load)
     return (
-        _cast(soil, dtype),
-        _cast(wheel, dtype),
-        _cast(load, dtype),
-        _cast(objective, dtype),
+        cast_tree(soil, dtype),
+        cast_tree(wheel, dtype),
+        cast_tree(load, dtype),
+        cast_tree(objective, dtype),
         options,
         dtype,
     )

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import jaxwheel as jw
-from jaxwheel import _evaluate
+from jaxwheel import _batched
 
 SLIPS = np.array([0.0, 0.2, 0.5, 1.0])
 
@@ -42,10 +42,10 @@ def test_grad_of_jit_equals_jit_of_grad_and_vmap_of_grad(soil, flexible_wheel, l
 
 def test_repeated_sweep_does_not_recompile(soil, flexible_wheel, load):
     jw.sweep(soil, flexible_wheel, load, SLIPS)
-    before = _evaluate._sweep_core._cache_size()
+    before = _batched._sweep_core._cache_size()
     other = soil.replace(c=900.0, k_phi=7.0e5)
     jw.sweep(other, flexible_wheel.replace(P_w=6000.0), jw.Load(40.0), SLIPS + 0.01 * (SLIPS < 1))
-    assert _evaluate._sweep_core._cache_size() == before
+    assert _batched._sweep_core._cache_size() == before
 
 
 def test_float32_follows_input_and_is_close_to_float64(soil, flexible_wheel, load):

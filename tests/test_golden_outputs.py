@@ -4,7 +4,8 @@
 5d45d48 (before the architecture change of issue 10), on this project's CPU machine:
 
     jaxwheel paper --out paper --slip-step 0.25
-    jaxwheel optimize-pressure --preset paper --slip 0.2 --torque tread --bounds 1000 30000 --json opt_tread.json
+    jaxwheel optimize-pressure --preset paper --slip 0.2 --torque tread --bounds 1000 30000 \
+        --json opt_tread.json
     jaxwheel optimize-pressure --preset paper --drawbar 10 --torque paper --json opt_drawbar_paper.json
     jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \
         --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29 --braking-model kinematic \

@@ -560,7 +560,6 @@ def test_static_equilibrium_near_max_load_is_found():
     the static scan now has 2 × 128 points split at that kink, and finds the root. That
     equilibrium's static sinkage z0 + δ_t (77 mm) is below the axle of this small wheel
     (r = 38.8 mm), so the state is reported infeasible for that reason, with max_load ≥ W."""
-    from jaxwheel._static import solve_static_raw
 
     soil = jw.Soil(
         c=1000.0,
@@ -579,7 +578,7 @@ def test_static_equilibrium_near_max_load_is_found():
     )
     # the reference finds the root (and, like the library, puts its sinkage below the axle)
     assert not r["rigid"] and math.isfinite(r["theta_t"]) and not r["feasible"]
-    raw = solve_static_raw(soil, wheel, jw.Load(133.0), jw.ModelOptions())
+    raw = jw.solve_static(soil, wheel, jw.Load(133.0), jw.ModelOptions())
     assert float(raw.delta_t) == pytest.approx(r["delta_t"], rel=1e-6)
     assert float(raw.z0) + float(raw.delta_t) > 0.0775431 / 2
     st_ = jw.static_state(soil, wheel, jw.Load(133.0))

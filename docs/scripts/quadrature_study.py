@@ -9,15 +9,11 @@ q, and the largest relative difference to order 400 is printed as a markdown tab
 
 from __future__ import annotations
 
-
 import jax
 
 jax.config.update("jax_enable_x64", True)
 
 import jaxwheel as jw  # noqa: E402
-from jaxwheel._forces import section_forces  # noqa: E402
-from jaxwheel._static import solve_static_raw  # noqa: E402
-from jaxwheel._stress import contact_geometry  # noqa: E402
 
 ORDERS = (8, 12, 16, 24, 32, 48)
 
@@ -47,12 +43,12 @@ def main() -> None:
                 if not bool(p.valid):
                     print(f"| {sn} | {wn} | {s} | " + " | ".join("—" for _ in ORDERS) + " |")
                     continue
-                st = solve_static_raw(soil, wheel, load, ref)
-                g = contact_geometry(p.z_flat, soil, wheel, st, s)
-                r = section_forces(g, soil, wheel, ref)
+                st = jw.solve_static(soil, wheel, load, ref)
+                g = jw.contact_geometry(p.z_flat, soil, wheel, st, s)
+                r = jw.section_forces(g, soil, wheel, ref)
                 row = []
                 for q in ORDERS:
-                    f = section_forces(g, soil, wheel, jw.ModelOptions(quad_order=q))
+                    f = jw.section_forces(g, soil, wheel, jw.ModelOptions(quad_order=q))
                     err = max(
                         abs(float(getattr(f, k) - getattr(r, k))) / abs(float(getattr(r, k)))
                         for k in ("Fz", "H", "T", "R_c")

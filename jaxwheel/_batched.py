@@ -1,6 +1,8 @@
-"""Public, jit-compiled entry points: static state, performance, slip sweeps.
+"""The batched convenience layer: static state, performance, slip sweeps (jit-compiled).
 
-Every entry point
+These stand on the per-lane core (:func:`jaxwheel.solve_static`,
+:func:`jaxwheel.solve_dynamic`), as a user's own ``jit``/``vmap`` code would. Every
+entry point
 
 1. validates concrete inputs eagerly (``ValueError`` naming field, value and range);
    traced inputs skip this and are flagged in the result instead;
@@ -13,78 +15,20 @@ Every entry point
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 from jax.typing import ArrayLike
 
+from ._dynamic import Performance, solve_dynamic
+from ._inputs import cast_tree, common_dtype, prepare_inputs, validate_inputs
 from ._load import Load
-from ._options import ModelOptions
-from ._performance import Performance, performance_raw
+from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._soil import Soil
-from ._static import StaticState, mask_static, solve_static_raw
-from ._validate import check_range, is_concrete
+from ._static import StaticState, solve_static
 from ._wheel import Wheel
-
-DEFAULT_OPTIONS = ModelOptions()
-
-
-def _check_inputs(soil: Soil, wheel: Wheel, load: Load, slip: ArrayLike | None) -> None:
-    """Eager validation of concrete inputs, including the checks that need two objects.
-
-    Traced leaves are skipped (``check_range`` ignores tracers); inside jit/vmap the
-    result's :class:`Validity` flags report instead.
-    """
-    for obj, cls, arg in ((soil, Soil, "soil"), (wheel, Wheel, "wheel"), (load, Load, "load")):
-        if not isinstance(obj, cls):
-            raise TypeError(f"{arg}: expected a jaxwheel.{cls.__name__}, got {type(obj).__name__}")
-    soil.validate()
-    wheel.validate()
-    load.validate()
-    if slip is not None:
-        check_range("", "slip", slip, lo=-1.0, hi=1.0)
-    if all(is_concrete(x) for x in (soil.k_c, soil.k_phi, wheel.b, wheel.D)):
-        kc = np.asarray(soil.k_c, float)
-        kphi = np.asarray(soil.k_phi, float)
-        # σ_m and the rigid wheel's Bekker sinkage use k_c/b + k_φ (eq 5, Sec 3.1).
-        modulus = kc / np.asarray(wheel.b, float) + kphi
-        check_range("Soil", "k_c/b + k_phi", modulus, lo=0.0, lo_open=True, unit="N/m^(n+2)")
-        if not wheel.rigid:
-            # A flexible wheel's flat patch can be much shorter than b; with k_c < 0 the
-            # Bekker modulus k_c/l_t + k_φ would turn negative there (eq 4).
-            check_range("Soil", "k_c (flexible wheel)", kc, lo=0.0, unit="N/m^(n+1)")
-            # Eq 2 uses k_c/l_t + k_φ with l_t up to D (θ_t = 90°): with k_φ < 0 the
-            # arcs' pressure turns negative for long flats unless k_c/D + k_φ > 0.
-            longest = np.maximum(np.asarray(wheel.D, float), np.asarray(wheel.b, float))
-            check_range(
-                "Soil",
-                "k_c/max(D, b) + k_phi (flexible wheel)",
-                kc / longest + kphi,
-                lo=0.0,
-                lo_open=True,
-                unit="N/m^(n+2)",
-            )
-
-
-def _dtype_of(*trees) -> jnp.dtype:
-    leaves = [x for t in trees for x in jax.tree_util.tree_leaves(t)]
-    dtype = jnp.result_type(*leaves)
-    if not jnp.issubdtype(dtype, jnp.floating):
-        dtype = jnp.result_type(float)
-    return dtype
-
-
-def _cast(tree, dtype):
-    return jax.tree_util.tree_map(lambda x: jnp.asarray(x, dtype), tree)
-
-
-def _checked_and_cast(soil, wheel, load, slip):
-    """Eager validation, then every leaf (and the slip) cast to the inputs' result dtype."""
-    _check_inputs(soil, wheel, load, slip)
-    dtype = _dtype_of(soil, wheel, load, slip)
-    return _cast(soil, dtype), _cast(wheel, dtype), _cast(load, dtype), jnp.asarray(slip, dtype)
 
 
 def _flatten_batch(tree):
@@ -106,10 +50,15 @@ def _map(fn, xs, chunk_size):
     return jax.lax.map(fn, xs, batch_size=chunk_size)
 
 
+def _with_masked_static(out: Performance) -> Performance:
+    # The per-lane core keeps finite placeholders for gradients; the public result NaNs them.
+    return dataclasses.replace(out, static=out.static.masked())
+
+
 @jax.jit(static_argnames=("options",))
 def _static_core(soil, wheel, load, options):
     (soil, wheel, load), shape = _flatten_batch((soil, wheel, load))
-    out = jax.vmap(lambda s, w, l: mask_static(solve_static_raw(s, w, l, options)))(soil, wheel, load)
+    out = jax.vmap(lambda s, w, l: solve_static(s, w, l, options).masked())(soil, wheel, load)
     return _unflatten(out, shape)
 
 
@@ -119,9 +68,7 @@ def _performance_core(soil, wheel, load, slip, options, chunk_size):
 
     def one(i):
         s, w, l, sl = jax.tree_util.tree_map(lambda x: x[i], (soil, wheel, load, slip))
-        static = solve_static_raw(s, w, l, options)
-        out = performance_raw(s, w, l, static, sl, options)
-        return out.__class__(**{**out.__dict__, "static": mask_static(static)})
+        return _with_masked_static(solve_dynamic(s, w, l, solve_static(s, w, l, options), sl, options))
 
     out = _map(one, jnp.arange(slip.shape[0]), chunk_size)
     return _unflatten(out, shape)
@@ -130,15 +77,14 @@ def _performance_core(soil, wheel, load, slip, options, chunk_size):
 @jax.jit(static_argnames=("options", "chunk_size"))
 def _sweep_core(soil, wheel, load, slip, options, chunk_size):
     (soil, wheel, load), shape = _flatten_batch((soil, wheel, load))
-    statics = jax.vmap(lambda s, w, l: solve_static_raw(s, w, l, options))(soil, wheel, load)
+    statics = jax.vmap(lambda s, w, l: solve_static(s, w, l, options))(soil, wheel, load)
     n_slip = slip.shape[0]
     n_points = statics.z0.shape[0] * n_slip
 
     def one(i):
         d, k = i // n_slip, i % n_slip
         s, w, l, st = jax.tree_util.tree_map(lambda x: x[d], (soil, wheel, load, statics))
-        out = performance_raw(s, w, l, st, slip[k], options)
-        return out.__class__(**{**out.__dict__, "static": mask_static(st)})
+        return _with_masked_static(solve_dynamic(s, w, l, st, slip[k], options))
 
     out = _map(one, jnp.arange(n_points), chunk_size)
     return _unflatten(out, shape + (n_slip,))
@@ -168,9 +114,9 @@ def static_state(
     >>> bool(st.feasible), bool(st.rigid)
     (True, False)
     """
-    _check_inputs(soil, wheel, load, None)
-    dtype = _dtype_of(soil, wheel, load)
-    return _static_core(_cast(soil, dtype), _cast(wheel, dtype), _cast(load, dtype), options)
+    validate_inputs(soil, wheel, load)
+    dtype = common_dtype(soil, wheel, load)
+    return _static_core(cast_tree(soil, dtype), cast_tree(wheel, dtype), cast_tree(load, dtype), options)
 
 
 def performance(
@@ -201,7 +147,7 @@ def performance(
     >>> bool(p.valid), bool(abs(p.Fz - load.W) < 1e-6 * load.W)
     (True, True)
     """
-    return _performance_core(*_checked_and_cast(soil, wheel, load, slip), options, chunk_size)
+    return _performance_core(*prepare_inputs(soil, wheel, load, slip), options, chunk_size)
 
 
 def sweep(
@@ -229,4 +175,4 @@ def sweep(
     slip = jnp.asarray(slip)
     if slip.ndim != 1:
         raise ValueError(f"sweep: slip must be a 1-D vector, got shape {slip.shape}")
-    return _sweep_core(*_checked_and_cast(soil, wheel, load, slip), options, chunk_size)
+    return _sweep_core(*prepare_inputs(soil, wheel, load, slip), options, chunk_size)

@@ -3,7 +3,7 @@
 Step 3 of Sec 4.1: with δ_t, l_t, θ_t fixed by the static solve, the dynamic sinkage
 is the smallest z ∈ [δ_t, r] with F_z(z) = W (the paper's "increase z from z0"). The
 unknown is the rut depth u = z − δ_t = (r − δ_t) x⁴ with x ∈ [0, 1], solved for x by
-:func:`jaxwheel._root.first_root` and differentiated implicitly. Solving for u itself
+:func:`jaxwheel.first_root` and differentiated implicitly. Solving for u itself
 (not for z or θ_f) keeps the flat-section stress (k_c/L + k_φ) u^n exact when u is far
 below the resolution of z (stiff clays with small n give u ~ 1e-20 m); the x⁴ map makes
 the coarse scan fine near u = 0 and still covers the whole range up to the axle. As a
@@ -13,26 +13,30 @@ safety net, a root whose balance |F_z − W| exceeds √ε·W is reported as not
 
 from __future__ import annotations
 
-import dataclasses
-
 import jax
 import jax.numpy as jnp
 
-from ._forces import SectionForces, flexing_resistance, section_forces
+from ._forces import (
+    SectionForces,
+    drawbar_pull,
+    flexing_resistance,
+    section_forces,
+    total_resistance,
+    tractive_efficiency,
+)
 from ._load import Load
-from ._numerics import safe_div
-from ._options import ModelOptions
+from ._options import DEFAULT_OPTIONS, ModelOptions
+from ._pytree import pytree_dataclass
+from ._ranges import in_range
 from ._root import first_root
 from ._soil import Soil
 from ._static import StaticState
 from ._stress import contact_geometry
-from ._validate import parameters_in_range
 from ._validity import Validity
 from ._wheel import Wheel
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class Performance:
     """Wheel performance at one slip (or a batch of them). SI units: m, rad, N, N·m.
 
@@ -88,10 +92,32 @@ def _dynamic_residual(x, args, options):
     return section_forces(g, soil, wheel, options).Fz - load.W
 
 
-def performance_raw(
-    soil: Soil, wheel: Wheel, load: Load, static: StaticState, slip: jax.Array, options: ModelOptions
+def solve_dynamic(
+    soil: Soil,
+    wheel: Wheel,
+    load: Load,
+    static: StaticState,
+    slip: jax.Array,
+    options: ModelOptions = DEFAULT_OPTIONS,
 ) -> Performance:
-    """Performance at one scalar slip from a raw (finite-placeholder) static state."""
+    """Dynamic sinkage, forces, torque and η of one lane at one scalar slip (Sec 4.1).
+
+    The per-lane core: plain JAX (not jitted, not validated), vmappable and reverse-mode
+    differentiable in every float field and in ``slip`` (implicit differentiation; no
+    forward mode through ``jax.custom_vjp``). ``static`` is the unmasked result of
+    :func:`jaxwheel.solve_static` for the same soil, wheel and load; the returned
+    ``static`` is that same state (mask it with :meth:`StaticState.masked` to show it).
+    Quantities the model cannot give are NaN and explained by ``validity``.
+    :func:`jaxwheel.performance` and :func:`jaxwheel.sweep` are the validated, batched,
+    jitted layer on top.
+
+    >>> import jaxwheel as jw
+    >>> soil, wheels, load = jw.paper_case()
+    >>> st = jw.solve_static(soil, wheels[2], load)
+    >>> p = jw.solve_dynamic(soil, wheels[2], load, st, 0.3)
+    >>> bool(p.valid)
+    True
+    """
     dtype = jnp.result_type(wheel.D)
     slip = jnp.asarray(slip, dtype)
     args = (soil, wheel, load, static, slip)
@@ -109,11 +135,11 @@ def performance_raw(
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
     found = found & (jnp.abs(sec.Fz - load.W) <= balance_tol)
     R_w = flexing_resistance(wheel, static.theta_t, static.delta_t)
-    R = sec.R_c + R_w
-    DP = sec.H - R
+    R = total_resistance(sec.R_c, R_w)
+    DP = drawbar_pull(sec.H, R)
     T = sec.T
     driving = slip >= 0
-    eta_formula = safe_div(DP * (1.0 - slip) * wheel.r, T, fill=0.0)
+    eta_formula = tractive_efficiency(DP, T, slip, wheel.r)
     eta_exceeds = driving & (eta_formula > 1.0)
     validity = Validity(
         static_feasible=static.feasible,
@@ -123,7 +149,7 @@ def performance_raw(
         eta_exceeds_one=eta_exceeds & static.feasible & found,
         slip_in_range=(slip >= -1.0) & (slip <= 1.0),
         braking=~driving,
-        params_in_range=parameters_in_range(soil, wheel, load),
+        params_in_range=in_range(soil, wheel, load),
     )
     ok = static.feasible & found
     nan = jnp.asarray(jnp.nan, dtype)

@@ -1,0 +1,66 @@
+"""Preparing inputs for the model: eager validation, one floating dtype for every leaf.
+
+The batched layer (:mod:`jaxwheel._batched`) and clients that call the per-lane core
+themselves (optimisers, fits, benchmarks) share these steps:
+
+1. :func:`validate_inputs`: concrete, non-physical input raises ``ValueError`` naming the
+   quantity, its value and the valid range (one table, :mod:`jaxwheel._ranges`); traced
+   input is skipped here and flagged in the result's :class:`Validity` instead;
+2. :func:`common_dtype` and :func:`cast_tree`: every leaf cast to the result type of the
+   inputs (float32 in, float32 out; the library never switches x64 on).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+from jax.typing import ArrayLike
+
+from ._load import Load
+from ._ranges import check_eager
+from ._soil import Soil
+from ._validate import check_range
+from ._wheel import Wheel
+
+#: Valid range of the slip ratio s (eq 9).
+SLIP_RANGE = (-1.0, 1.0)
+
+
+def validate_inputs(soil: Soil, wheel: Wheel, load: Load, slip: ArrayLike | None = None) -> None:
+    """Raise ``TypeError``/``ValueError`` for wrong types or concrete values out of range.
+
+    Checks every row of the parameter-range table, including those that need two
+    objects (k_c/b + k_φ > 0 needs the soil and the wheel width), and the slip s ∈
+    [−1, 1]. Traced leaves are skipped (see ``Validity.params_in_range``).
+    """
+    for obj, cls, arg in ((soil, Soil, "soil"), (wheel, Wheel, "wheel"), (load, Load, "load")):
+        if not isinstance(obj, cls):
+            raise TypeError(f"{arg}: expected a jaxwheel.{cls.__name__}, got {type(obj).__name__}")
+    check_eager(soil, wheel, load)
+    if slip is not None:
+        check_range("", "slip", slip, lo=SLIP_RANGE[0], hi=SLIP_RANGE[1])
+
+
+def common_dtype(*trees: Any) -> jnp.dtype:
+    """The floating result type of every leaf of ``trees`` (a float type for int input)."""
+    leaves = [x for t in trees for x in jax.tree_util.tree_leaves(t)]
+    dtype = jnp.result_type(*leaves)
+    if not jnp.issubdtype(dtype, jnp.floating):
+        dtype = jnp.result_type(float)
+    return dtype
+
+
+def cast_tree(tree: Any, dtype: Any) -> Any:
+    """Every leaf of ``tree`` as a JAX array of ``dtype``."""
+    return jax.tree_util.tree_map(lambda x: jnp.asarray(x, dtype), tree)
+
+
+def prepare_inputs(
+    soil: Soil, wheel: Wheel, load: Load, slip: ArrayLike
+) -> tuple[Soil, Wheel, Load, jax.Array]:
+    """:func:`validate_inputs`, then every leaf and the slip cast to their common dtype."""
+    validate_inputs(soil, wheel, load, slip)
+    dtype = common_dtype(soil, wheel, load, slip)
+    return cast_tree(soil, dtype), cast_tree(wheel, dtype), cast_tree(load, dtype), jnp.asarray(slip, dtype)

@@ -1,0 +1,217 @@
+"""One declarative table of parameter ranges: the eager ``ValueError`` and the traced flag.
+
+Each :class:`ParameterRange` names a quantity (a field, or a combination such as
+k_c/b + k_φ), its unit, its valid interval and which objects it needs. The same row
+drives both tiers of validation (docs/model.md, "Validity"):
+
+* :func:`check_eager` raises ``ValueError`` naming the quantity, the offending value and
+  the interval, for concrete input (outside jit);
+* :func:`in_range` returns the traced boolean that ``Validity.params_in_range`` carries
+  (inside jit/vmap/grad nothing can raise).
+
+Why each range: φ ∈ (0, π/2) keeps tan φ finite (eq 10); n ∈ (0, 3) keeps the factor
+3 − n of eq 2 and of Bekker's rigid sinkage positive; λ ∈ [0, 1] (eq 7); a_0 ± |a_1| in
+[0, 1] keeps θ_m = (a_0 + a_1 s) θ_f inside [0, θ_f] for every s ∈ [−1, 1] (eq 8);
+k_c/b + k_φ > 0 keeps σ_m positive (eq 5); a flexible wheel's flat patch can be much
+shorter than b, so it needs k_c ≥ 0 (eq 4) and k_c/max(D, b) + k_φ > 0 (eq 2, l_t ≤ D).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._bekker import bekker_modulus
+from ._validate import _fmt, check_range, is_concrete
+
+INF = math.inf
+
+
+@dataclasses.dataclass(frozen=True)
+class ParameterRange:
+    """A quantity of the inputs and its valid interval.
+
+    Attributes:
+        owner: the class named in messages (``Soil``, ``Wheel``, ``Load``).
+        name: the quantity as messages name it (a field, or an expression).
+        value: ``value(xp, soil, wheel, load) -> array``; ``xp`` is numpy or jax.numpy.
+            Objects a row does not need are passed as ``None``.
+        lo, hi, lo_open, hi_open: the interval.
+        unit: unit of the quantity, for messages.
+        needs: which of ``soil``, ``wheel``, ``load`` the value reads.
+        flexible_only: the range applies to flexible wheels only.
+        message: for a row whose plain "value outside range" text would mislead, builds
+            the eager error text from the views and the mask of bad elements (open lower
+            bound ``lo`` only).
+    """
+
+    owner: str
+    name: str
+    value: Callable[..., Any]
+    lo: float = -INF
+    hi: float = INF
+    lo_open: bool = False
+    hi_open: bool = False
+    unit: str = ""
+    needs: tuple[str, ...] = ("soil",)
+    flexible_only: bool = False
+    message: Callable[..., str] | None = None
+
+
+def _field(owner: str, name: str, **kw) -> ParameterRange:
+    obj = owner.lower()
+    return ParameterRange(
+        owner,
+        name,
+        lambda xp, s, w, l: getattr({"soil": s, "wheel": w, "load": l}[obj], name),
+        needs=(obj,),
+        **kw,
+    )
+
+
+#: Every range the inputs must satisfy (the order is the order of the checks).
+PARAMETER_RANGES: tuple[ParameterRange, ...] = (
+    _field("Soil", "c", lo=0.0, unit="Pa"),
+    _field("Soil", "phi", lo=0.0, hi=math.pi / 2, lo_open=True, hi_open=True, unit="rad"),
+    _field("Soil", "k_c", unit="N/m^(n+1)"),
+    _field("Soil", "k_phi", unit="N/m^(n+2)"),
+    # k_c/b + k_φ > 0 for some width b > 0 needs k_c > 0 or k_φ > 0.
+    ParameterRange(
+        "Soil",
+        "max(k_c, k_phi)",
+        lambda xp, s, w, l: xp.maximum(s.k_c, s.k_phi),
+        lo=0.0,
+        lo_open=True,
+        message=lambda s, w, l, bad: _both_moduli_message(s, w, l, bad),
+    ),
+    _field("Soil", "n", lo=0.0, hi=3.0, lo_open=True, hi_open=True),
+    _field("Soil", "k", lo=0.0, lo_open=True, unit="m"),
+    _field("Soil", "lam", lo=0.0, hi=1.0),
+    _field("Soil", "a_0", lo=0.0, hi=1.0),
+    _field("Soil", "a_1", lo=-1.0, hi=1.0),
+    ParameterRange("Soil", "a_0 + |a_1|", lambda xp, s, w, l: xp.abs(s.a_1) + s.a_0, hi=1.0),
+    ParameterRange("Soil", "a_0 - |a_1|", lambda xp, s, w, l: s.a_0 - xp.abs(s.a_1), lo=0.0),
+    _field("Wheel", "D", lo=0.0, lo_open=True, unit="m"),
+    _field("Wheel", "b", lo=0.0, lo_open=True, unit="m"),
+    _field("Wheel", "P_w", lo=0.0, lo_open=True, unit="Pa", flexible_only=True),
+    _field("Wheel", "h", lo=0.0, lo_open=True, unit="m"),
+    _field("Wheel", "k_e", lo=0.0),
+    _field("Load", "W", lo=0.0, lo_open=True, unit="N"),
+    ParameterRange(
+        "Soil",
+        "k_c/b + k_phi",
+        lambda xp, s, w, l: bekker_modulus(s, w.b, xp),
+        lo=0.0,
+        lo_open=True,
+        unit="N/m^(n+2)",
+        needs=("soil", "wheel"),
+    ),
+    ParameterRange(
+        "Soil",
+        "k_c (flexible wheel)",
+        lambda xp, s, w, l: s.k_c,
+        lo=0.0,
+        unit="N/m^(n+1)",
+        needs=("soil", "wheel"),
+        flexible_only=True,
+    ),
+    ParameterRange(
+        "Soil",
+        "k_c/max(D, b) + k_phi (flexible wheel)",
+        lambda xp, s, w, l: bekker_modulus(s, xp.maximum(w.D, w.b), xp),
+        lo=0.0,
+        lo_open=True,
+        unit="N/m^(n+2)",
+        needs=("soil", "wheel"),
+        flexible_only=True,
+    ),
+)
+
+
+def _applies(row: ParameterRange, objs: dict[str, Any], rigid: bool | None) -> bool:
+    if any(objs.get(name) is None for name in row.needs):
+        return False
+    return not (row.flexible_only and rigid is not False)
+
+
+class _TracedLeaf(Exception):
+    """Raised by :class:`_NumpyView` for a traced leaf: the row is left to the traced flag."""
+
+
+class _NumpyView:
+    """Attribute view of a parameter object whose concrete leaves read as float64 numpy."""
+
+    def __init__(self, obj: Any):
+        self._obj = obj
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        value = getattr(self._obj, name)
+        if not is_concrete(value):
+            raise _TracedLeaf(name)
+        return np.asarray(value, dtype=np.float64)
+
+
+def check_eager(soil: Any = None, wheel: Any = None, load: Any = None) -> None:
+    """Raise ``ValueError`` for the first concrete quantity out of its range.
+
+    Rows whose objects are not given are skipped, and so are rows that read a traced
+    field (inside jit/vmap the result's ``params_in_range`` flag reports instead), so
+    concrete fields are checked even when others are traced.
+    """
+    objs = {"soil": soil, "wheel": wheel, "load": load}
+    views = {k: None if v is None else _NumpyView(v) for k, v in objs.items()}
+    rigid = None if wheel is None else bool(wheel.rigid)
+    for row in PARAMETER_RANGES:
+        if not _applies(row, objs, rigid):
+            continue
+        try:
+            value = row.value(np, views["soil"], views["wheel"], views["load"])
+        except _TracedLeaf:
+            continue
+        if row.message is not None:
+            bad = ~(np.asarray(value) > row.lo)
+            if np.any(bad):
+                raise ValueError(row.message(views["soil"], views["wheel"], views["load"], bad))
+            continue
+        check_range(
+            row.owner,
+            row.name,
+            value,
+            lo=row.lo,
+            hi=row.hi,
+            lo_open=row.lo_open,
+            hi_open=row.hi_open,
+            unit=row.unit,
+        )
+
+
+def _both_moduli_message(s: Any, w: Any, l: Any, bad: np.ndarray) -> str:
+    kc, kphi = np.broadcast_arrays(s.k_c, s.k_phi)
+    return (
+        f"Soil.k_c = {_fmt(kc[bad])} N/m^(n+1) and Soil.k_phi = {_fmt(kphi[bad])} N/m^(n+2) "
+        "make the Bekker pressure (k_c/b + k_phi) z^n non-positive for every width b; "
+        "valid range: k_c > 0 or k_phi > 0"
+    )
+
+
+def in_range(soil: Any, wheel: Any, load: Any) -> jax.Array:
+    """Traced counterpart of :func:`check_eager`: True where every quantity is finite and
+    in its range (``Validity.params_in_range``)."""
+    ok = jnp.asarray(True)
+    for row in PARAMETER_RANGES:
+        if row.flexible_only and wheel.rigid:
+            continue
+        v = row.value(jnp, soil, wheel, load)
+        good = jnp.isfinite(v)
+        if math.isfinite(row.lo):
+            good = good & ((v > row.lo) if row.lo_open else (v >= row.lo))
+        if math.isfinite(row.hi):
+            good = good & ((v < row.hi) if row.hi_open else (v <= row.hi))
+        ok = ok & good
+    return ok
