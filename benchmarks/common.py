@@ -26,7 +26,7 @@ STATIC_FIELDS = ("theta_t", "delta_t", "l_t", "z0")
 
 @dataclasses.dataclass(frozen=True)
 class Options:
-    """The model readings (MODEL_NOTES options) and solver sizes, mirroring ModelOptions."""
+    """The model readings (docs/model.md options) and solver sizes, mirroring ModelOptions."""
 
     torque: str = "paper"
     braking: str = "paper"

@@ -4,7 +4,7 @@ This is the script a paper or a student would write (and the independent referen
 tests hold jaxwheel against): plain Python floats and :mod:`math`, one
 ``scipy.integrate.quad`` call per integrand and contact section, ``scipy.optimize.brentq``
 for the roots. It imports nothing from jaxwheel; the equations are re-derived from the
-seed paper as MODEL_NOTES reads it.
+seed paper as docs/model.md reads it.
 
 Static solve (Sec 3.1, eqs 1–4, eq 2 corrected):
 

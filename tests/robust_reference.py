@@ -1,6 +1,6 @@
 """An independent numpy/scipy implementation of the static and vertical-force equations.
 
-Written from the seed paper and MODEL_NOTES (not from jaxwheel's code) to check the
+Written from the seed paper and docs/model.md (not from jaxwheel's code) to check the
 library's flags and balances: eqs 1–4 (static load F_z0 of a flexible wheel), Bekker's
 rigid-wheel sinkage, and eqs 5–13 (vertical force F_z of the dynamic contact patch, with
 ``braking="paper"``). Everything is float64 numpy; quadrature is either scipy's adaptive

@@ -1,6 +1,6 @@
 """Fixed Gauss–Legendre against adaptive quadrature of an independent scalar stress field.
 
-The reference below re-reads Table 1 and eqs 5–19 (MODEL_NOTES readings) as plain
+The reference below re-reads Table 1 and eqs 5–19 (docs/model.md readings) as plain
 Python scalars and integrates with ``scipy.integrate.quad`` split at the section
 boundaries, at the sinkage the library solved. Default order must agree to 1e-8.
 """

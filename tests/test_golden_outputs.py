@@ -12,7 +12,10 @@
         --starts 2 --json fit.json --quiet
 
 Every number must agree to 1e-12 relative (text between numbers exactly), except the
-wall-clock ``seconds`` of the optimiser. A deliberate change of the model's numbers
+wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
+cancellation (−5e-10 1/Pa from terms of ~1e-4 1/Pa): it is held to 1e-16 1/Pa absolute,
+1e-12 of the scale of its terms. XLA may fuse a refactored expression differently, which
+moves results at the 1e-16 level. A deliberate change of the model's numbers
 regenerates these files in its own commit, saying why.
 """
 
@@ -34,34 +37,36 @@ DATA = Path(__file__).parent.parent / "data" / "cmu_smooth_wheel_beta0.csv"
 RTOL = 1e-12
 #: Fields that measure the machine, not the model.
 VOLATILE_KEYS = {"seconds"}
+#: Fields that are zero up to cancellation, with their absolute tolerance.
+ABS_TOL = {"gradient": 1e-16}
 #: Fields holding a file path: only the file name is compared (the clone lives anywhere).
 PATH_KEYS = {"data"}
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
-def _close(a: float, b: float, where: str) -> None:
+def _close(a: float, b: float, where: str, atol: float = 0.0) -> None:
     if math.isnan(a) and math.isnan(b):
         return
-    assert a == b or abs(a - b) <= RTOL * max(abs(a), abs(b)), f"{where}: {a!r} != {b!r}"
+    assert a == b or abs(a - b) <= RTOL * max(abs(a), abs(b)) + atol, f"{where}: {a!r} != {b!r}"
 
 
-def _compare_json(new, old, where: str = "$") -> None:
+def _compare_json(new, old, where: str = "$", atol: float = 0.0) -> None:
     if isinstance(old, dict):
         assert isinstance(new, dict) and set(new) == set(old), f"{where}: keys {set(new) ^ set(old)}"
         for key in old:
             if key in PATH_KEYS:
                 assert Path(new[key]).name == Path(old[key]).name, f"{where}.{key}"
             elif key not in VOLATILE_KEYS:
-                _compare_json(new[key], old[key], f"{where}.{key}")
+                _compare_json(new[key], old[key], f"{where}.{key}", ABS_TOL.get(key, atol))
     elif isinstance(old, list):
         assert isinstance(new, list) and len(new) == len(old), f"{where}: length"
         for i, (a, b) in enumerate(zip(new, old, strict=True)):
-            _compare_json(a, b, f"{where}[{i}]")
+            _compare_json(a, b, f"{where}[{i}]", atol)
     elif isinstance(old, bool) or old is None or isinstance(old, str):
         assert new == old, f"{where}: {new!r} != {old!r}"
     else:
         assert isinstance(new, (int, float)) and not isinstance(new, bool), f"{where}: {new!r}"
-        _close(float(new), float(old), where)
+        _close(float(new), float(old), where, atol)
 
 
 def _compare_text(new: str, old: str, name: str) -> None:

@@ -612,7 +612,7 @@ def test_gradient_at_zero_rebound_is_finite():
 
 def test_static_solve_returns_the_smallest_root():
     """F_z0(θ_t) − W changes sign at θ_t = 6.30°, 7.48° and 10.48° (a local maximum of
-    F_z0 where l_t = b switches eq 4's L); the smallest root (MODEL_NOTES) is 6.30°,
+    F_z0 where l_t = b switches eq 4's L); the smallest root (docs/model.md) is 6.30°,
     δ_t = 4.65 mm. A 32-point scan (points at 5.9° and 8.7°, both below W) once
     returned the root at 10.48° (δ_t = 12.8 mm); the 2 × 128-point scan finds 6.30°."""
     kw = dict(
