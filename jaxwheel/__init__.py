@@ -41,6 +41,7 @@ from ._presets import paper_soil as paper_soil
 from ._presets import paper_wheel as paper_wheel
 from ._profile import StressProfile as StressProfile
 from ._profile import stress_profile as stress_profile
+from ._pytree import pytree_dataclass as pytree_dataclass
 from ._quadrature import gauss_legendre as gauss_legendre
 from ._ranges import PARAMETER_RANGES as PARAMETER_RANGES
 from ._ranges import ParameterRange as ParameterRange

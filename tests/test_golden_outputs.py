@@ -1,6 +1,6 @@
 """The CLI's files are unchanged by refactoring: outputs compared with files written before.
 
-``tests/golden/`` holds the outputs of three commands as written by the code of commit
+``tests/golden/`` holds the outputs of these commands as written by the code of commit
 5d45d48 (before the architecture change of issue 10), on this project's CPU machine:
 
     jaxwheel paper --out paper --slip-step 0.25
@@ -10,13 +10,25 @@
     jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \
         --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29 --braking-model kinematic \
         --starts 2 --json fit.json --quiet
+    jaxwheel fit tests/golden/synthetic_flex.csv --D 0.2 --b 0.1 --pressure 10000 \
+        --params k_c k_phi a_1 --starts 2 --json fit_synthetic.json --quiet
+
+(``synthetic_flex.csv``: ``optimize.synthetic_data`` of the paper soil, P_w = 10 kPa at 60
+and 80 N, 8 slips −0.6…0.8, DP, T and z with 2 % seeded noise, written by that commit.)
 
 Every number must agree to 1e-12 relative (text between numbers exactly), except the
 wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
 cancellation (−5e-10 1/Pa from terms of ~1e-4 1/Pa): it is held to 1e-16 1/Pa absolute,
 1e-12 of the scale of its terms. XLA may fuse a refactored expression differently, which
-moves results at the 1e-16 level. A deliberate change of the model's numbers
-regenerates these files in its own commit, saying why.
+moves results at the 1e-16 level.
+
+A least-squares fit is determined to 1e-12 only in its cost: at a minimum the cost is flat,
+so a 1e-16 change of the model moves the point where the solver stops (and which stopping
+test fires first) by up to √ε·cond in the parameters. The fits are therefore held to
+1e-12 in ``cost`` and ``chi2_reduced``, to 1e-7 relative in every other number (the CMU fit
+is ill-conditioned: JᵀWJ's scaled eigenvalues span 1.9e-5 … 6.3, k_phi and n correlate at
++0.9992), and ``message`` (which tolerance stopped the solver) is not compared.
+A deliberate change of the model's numbers regenerates these files in its own commit, saying why.
 """
 
 from __future__ import annotations
@@ -35,8 +47,11 @@ from jaxwheel.cli import main
 GOLDEN = Path(__file__).parent / "golden"
 DATA = Path(__file__).parent.parent / "data" / "cmu_smooth_wheel_beta0.csv"
 RTOL = 1e-12
-#: Fields that measure the machine, not the model.
-VOLATILE_KEYS = {"seconds"}
+#: Fields that measure the machine, not the model (or, for a fit, which stopping test fired).
+VOLATILE_KEYS = {"seconds", "message"}
+#: Fit fields determined to rounding (the cost at a flat minimum); the rest to FIT_RTOL.
+FIT_EXACT_KEYS = {"cost", "chi2_reduced"}
+FIT_RTOL = 1e-7
 #: Fields that are zero up to cancellation, with their absolute tolerance.
 ABS_TOL = {"gradient": 1e-16}
 #: Fields holding a file path: only the file name is compared (the clone lives anywhere).
@@ -44,29 +59,36 @@ PATH_KEYS = {"data"}
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
-def _close(a: float, b: float, where: str, atol: float = 0.0) -> None:
+def _close(a: float, b: float, where: str, atol: float = 0.0, rtol: float = RTOL) -> None:
     if math.isnan(a) and math.isnan(b):
         return
-    assert a == b or abs(a - b) <= RTOL * max(abs(a), abs(b)) + atol, f"{where}: {a!r} != {b!r}"
+    assert a == b or abs(a - b) <= rtol * max(abs(a), abs(b)) + atol, f"{where}: {a!r} != {b!r}"
 
 
-def _compare_json(new, old, where: str = "$", atol: float = 0.0) -> None:
+def _compare_fit_json(new: dict, old: dict) -> None:
+    assert set(new) == set(old), f"keys {set(new) ^ set(old)}"
+    for key in old:
+        exact = key in FIT_EXACT_KEYS
+        _compare_json({key: new[key]}, {key: old[key]}, rtol=RTOL if exact else FIT_RTOL)
+
+
+def _compare_json(new, old, where: str = "$", atol: float = 0.0, rtol: float = RTOL) -> None:
     if isinstance(old, dict):
         assert isinstance(new, dict) and set(new) == set(old), f"{where}: keys {set(new) ^ set(old)}"
         for key in old:
             if key in PATH_KEYS:
                 assert Path(new[key]).name == Path(old[key]).name, f"{where}.{key}"
             elif key not in VOLATILE_KEYS:
-                _compare_json(new[key], old[key], f"{where}.{key}", ABS_TOL.get(key, atol))
+                _compare_json(new[key], old[key], f"{where}.{key}", ABS_TOL.get(key, atol), rtol)
     elif isinstance(old, list):
         assert isinstance(new, list) and len(new) == len(old), f"{where}: length"
         for i, (a, b) in enumerate(zip(new, old, strict=True)):
-            _compare_json(a, b, f"{where}[{i}]", atol)
+            _compare_json(a, b, f"{where}[{i}]", atol, rtol)
     elif isinstance(old, bool) or old is None or isinstance(old, str):
         assert new == old, f"{where}: {new!r} != {old!r}"
     else:
         assert isinstance(new, (int, float)) and not isinstance(new, bool), f"{where}: {new!r}"
-        _close(float(new), float(old), where, atol)
+        _close(float(new), float(old), where, atol, rtol)
 
 
 def _compare_text(new: str, old: str, name: str) -> None:
@@ -116,10 +138,18 @@ def test_optimize_pressure_json_unchanged(tmp_path, golden, argv):
     _compare_json(json.loads(out.read_text()), json.loads((GOLDEN / golden).read_text()))
 
 
-def test_fit_json_unchanged(tmp_path):
+def test_cmu_fit_json_unchanged(tmp_path):
     out = tmp_path / "fit.json"
     argv = ["fit", str(DATA), "--D", "0.116", "--b", "0.05", "--rigid"]
     argv += ["--params", "k_phi", "n", "c", "phi", "k", "a_0", "a_1", "--set", "k_c=0", "phi=29"]
     argv += ["--braking-model", "kinematic", "--starts", "2", "--json", str(out), "--quiet"]
     _run(argv)
-    _compare_json(json.loads(out.read_text()), json.loads((GOLDEN / "fit.json").read_text()))
+    _compare_fit_json(json.loads(out.read_text()), json.loads((GOLDEN / "fit.json").read_text()))
+
+
+def test_synthetic_fit_json_unchanged(tmp_path):
+    out = tmp_path / "fit_synthetic.json"
+    argv = ["fit", str(GOLDEN / "synthetic_flex.csv"), "--D", "0.2", "--b", "0.1", "--pressure", "10000"]
+    argv += ["--params", "k_c", "k_phi", "a_1", "--starts", "2", "--json", str(out), "--quiet"]
+    _run(argv)
+    _compare_fit_json(json.loads(out.read_text()), json.loads((GOLDEN / "fit_synthetic.json").read_text()))
