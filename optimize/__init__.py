@@ -10,6 +10,7 @@ from ._data import QUANTITIES as QUANTITIES
 from ._data import WheelData as WheelData
 from ._data import read_csv as read_csv
 from ._data import write_csv as write_csv
+from ._design import optimal_design as optimal_design
 from ._fit import DEFAULT_PARAMS as DEFAULT_PARAMS
 from ._fit import PARAM_NAMES as PARAM_NAMES
 from ._fit import FitOptions as FitOptions
@@ -23,8 +24,9 @@ from ._objectives import ObjectiveEval as ObjectiveEval
 from ._objectives import eta_at_drawbar as eta_at_drawbar
 from ._objectives import eta_at_slip as eta_at_slip
 from ._objectives import mean_eta_over_band as mean_eta_over_band
-from ._pressure import OptimumResult as OptimumResult
-from ._pressure import objective_curve as objective_curve
-from ._pressure import optimal_design as optimal_design
-from ._pressure import optimal_pressure as optimal_pressure
+from ._result import OptimumResult as OptimumResult
+from ._search1d import objective_curve as objective_curve
+from ._search1d import optimal_pressure as optimal_pressure
+from ._step import default_optimizer as default_optimizer
+from ._step import sign_step as sign_step
 from ._synthetic import synthetic_data as synthetic_data

@@ -145,7 +145,7 @@ class _ProgressLine:
 def run(args) -> int:
     import jaxwheel as jw
 
-    from ._pressure import objective_curve, optimal_pressure
+    from ._search1d import objective_curve, optimal_pressure
 
     if args.mass <= 0 or not math.isfinite(args.mass):
         raise ValueError(f"--mass = {args.mass!r} kg must be a positive finite number")

@@ -16,7 +16,7 @@ Two uses, two representations:
 
 * **Flags** (:func:`satisfied`) are the model's own validity flags
   (:class:`jaxwheel.Validity`); they decide admissibility everywhere. The P_w search
-  (:mod:`optimize._pressure`) uses them to bracket each constraint boundary on its coarse
+  (:mod:`optimize._search1d`) uses them to bracket each constraint boundary on its coarse
   scan and then bisects to it, and projects the gradient iterates onto the admissible
   interval: an exact projection, so no penalty weight biases a P_w optimum that sits on
   a constraint.
@@ -37,6 +37,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from jaxwheel import REASONS
+
 from ._objectives import ObjectiveEval
 
 #: Constraint names, in the order results list them.
@@ -48,16 +50,20 @@ CONSTRAINTS: tuple[str, ...] = (
     "drawbar_reachable",
 )
 
-#: What a violated constraint means, for messages.
-DESCRIPTIONS: dict[str, str] = {
-    "static_equilibrium": "no static equilibrium (the wheel cannot carry the load, W > max_load)",
-    "dynamic_equilibrium": "no dynamic sinkage below the axle (z <= r)",
-    "bottoming_out": "bottomed out (deflection delta_t > h)",
-    "power_balance": "eta > 1 (power balance violated, see torque option)",
-    "drawbar_reachable": "required drawbar pull not reached for any slip <= 1",
-    "objective_undefined": "the model gives no objective value",
-    "rigid_cut": "rigid cut (theta_t = 0.5 deg): the model switches to the rigid wheel here",
+#: The reason code (:data:`jaxwheel.REASONS`) of each violated constraint, and of the
+#: two other things a search reports at a boundary.
+REASON_CODES: dict[str, str] = {
+    "static_equilibrium": "static_infeasible",
+    "dynamic_equilibrium": "dynamic_not_found",
+    "bottoming_out": "bottomed_out",
+    "power_balance": "eta_exceeds_one",
+    "drawbar_reachable": "drawbar_unreachable",
+    "objective_undefined": "objective_undefined",
+    "rigid_cut": "rigid_cut",
 }
+
+#: What a violated constraint means, for messages (the text of ``jaxwheel.REASONS``).
+DESCRIPTIONS: dict[str, str] = {name: REASONS[code].message for name, code in REASON_CODES.items()}
 
 
 def _nan_to(x: jax.Array, fill: float) -> jax.Array:
@@ -67,10 +73,10 @@ def _nan_to(x: jax.Array, fill: float) -> jax.Array:
 
 def margins(ev: ObjectiveEval) -> dict[str, jax.Array]:
     """Dimensionless margins, ≥ 0 where the constraint holds (see the module table)."""
-    feasible = ev.static_feasible
+    feasible = ev.validity.static_feasible
     return {
         "static_equilibrium": (ev.max_load - ev.W) / ev.W,
-        "dynamic_equilibrium": jnp.where(~feasible | ev.dynamic_found, 1.0, -1.0).astype(ev.W.dtype),
+        "dynamic_equilibrium": jnp.where(~feasible | ev.validity.dynamic_found, 1.0, -1.0).astype(ev.W.dtype),
         "bottoming_out": jnp.where(feasible, (ev.h - ev.delta_t) / ev.h, 1.0),
         "power_balance": jnp.where(feasible, _nan_to(1.0 - ev.eta_max, 0.0), 1.0),
         "drawbar_reachable": jnp.where(feasible, _nan_to(ev.dp_reach / ev.W, -1.0), 1.0),
@@ -81,14 +87,14 @@ def satisfied(ev: ObjectiveEval) -> dict[str, jax.Array]:
     """The model's flags per constraint (True: holds). A failed static equilibrium
     makes the others moot; they are then reported as holding, so that only the root
     cause is named."""
-    feasible = ev.static_feasible
-    moot = ~feasible
+    v = ev.validity
+    moot = ~v.static_feasible
     return {
-        "static_equilibrium": feasible,
-        "dynamic_equilibrium": moot | ev.dynamic_found,
-        "bottoming_out": moot | ~ev.bottomed_out,
-        "power_balance": moot | ~ev.eta_exceeds_one,
-        "drawbar_reachable": moot | ~ev.dynamic_found | ev.reachable,
+        "static_equilibrium": v.static_feasible,
+        "dynamic_equilibrium": moot | v.dynamic_found,
+        "bottoming_out": moot | ~v.bottomed_out,
+        "power_balance": moot | ~v.eta_exceeds_one,
+        "drawbar_reachable": moot | ~v.dynamic_found | ev.reachable,
     }
 
 

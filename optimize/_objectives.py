@@ -19,7 +19,13 @@ recompile; its sizes are static fields):
   the chain rule. Forward mode is not available through ``jax.custom_vjp``.
 
 Every ``evaluate`` returns an :class:`ObjectiveEval`: the value and everything the
-constraints (:mod:`optimize._constraints`) need, as data (nothing raises under jit).
+constraints (:mod:`optimize._constraints`) need, as data (nothing raises under jit),
+with the model's flags as one :class:`jaxwheel.Validity`.
+
+The objectives are checked by :meth:`validate` (eager; traced values pass), which the
+searches and the plain functions call: not in ``__post_init__``, because
+``jax.tree_util.register_dataclass`` rebuilds objects through the constructor, and a
+cotangent or a batched placeholder of an objective is no valid objective.
 The plain functions :func:`eta_at_slip`, :func:`mean_eta_over_band` and
 :func:`eta_at_drawbar` return the scalar alone (``params -> scalar`` losses).
 
@@ -30,12 +36,10 @@ efficiency as drawbar power over input power).
 from __future__ import annotations
 
 import dataclasses
-import functools
 from typing import ClassVar
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 from jax.typing import ArrayLike
 
 from jaxwheel import (
@@ -43,9 +47,11 @@ from jaxwheel import (
     ModelOptions,
     Soil,
     StaticState,
+    Validity,
     Wheel,
     check_range,
     first_root,
+    gauss_legendre,
     is_concrete,
     solve_dynamic,
     solve_static,
@@ -69,10 +75,11 @@ class ObjectiveEval:
         h: deformable section height [m] of the design.
         max_load: the most load this wheel carries at rest [N].
         W: the load [N].
-        static_feasible, dynamic_found, bottomed_out, eta_exceeds_one, rigid, reachable:
-            the model's flags (``reachable``: the required drawbar pull is met for some
-            s ∈ [0, 1]; always true for the other objectives). Reductions over a band
-            use all() for the good flags and any() for the faults.
+        validity: the model's flags (:class:`jaxwheel.Validity`): static ones from the
+            static solve, dynamic ones reduced over the slips the objective used (all()
+            for the good flags, any() for the faults).
+        reachable: the required drawbar pull is met for some s ∈ [0, 1] (always true for
+            the other objectives).
     """
 
     value: jax.Array
@@ -83,22 +90,18 @@ class ObjectiveEval:
     h: jax.Array
     max_load: jax.Array
     W: jax.Array
-    static_feasible: jax.Array
-    dynamic_found: jax.Array
-    bottomed_out: jax.Array
-    eta_exceeds_one: jax.Array
-    rigid: jax.Array
+    validity: Validity
     reachable: jax.Array
 
 
 def _all(x: jax.Array) -> jax.Array:
     # jnp.all/any lower to reduce_and/or, which have no JVP rule: under jax.grad the
     # auxiliary flags would fail. A count of the failures has one.
-    return jnp.sum(~x, dtype=jnp.int32) == 0
+    return jnp.sum(~jnp.asarray(x), dtype=jnp.int32) == 0
 
 
 def _any(x: jax.Array) -> jax.Array:
-    return jnp.sum(x, dtype=jnp.int32) > 0
+    return jnp.sum(jnp.asarray(x), dtype=jnp.int32) > 0
 
 
 def _record(value, slip, eta_max, dp_reach, static: StaticState, wheel, load, perf, reachable):
@@ -112,11 +115,16 @@ def _record(value, slip, eta_max, dp_reach, static: StaticState, wheel, load, pe
         h=jnp.asarray(wheel.h, value.dtype),
         max_load=static.max_load,
         W=jnp.asarray(load.W, value.dtype),
-        static_feasible=static.feasible,
-        dynamic_found=_all(v.dynamic_found),
-        bottomed_out=static.bottomed_out,
-        eta_exceeds_one=_any(v.eta_exceeds_one),
-        rigid=static.rigid,
+        validity=Validity(
+            static_feasible=static.feasible,
+            dynamic_found=_all(v.dynamic_found),
+            rigid=static.rigid,
+            bottomed_out=static.bottomed_out,
+            eta_exceeds_one=_any(v.eta_exceeds_one),
+            slip_in_range=_all(v.slip_in_range),
+            braking=_any(v.braking),
+            params_in_range=_all(v.params_in_range),
+        ),
         reachable=reachable,
     )
 
@@ -142,7 +150,8 @@ class EtaAtSlip:
 
     name: ClassVar[str] = "eta_at_slip"
 
-    def __post_init__(self) -> None:
+    def validate(self) -> None:
+        """ValueError for a concrete slip outside [0, 1]."""
         _check_slip("EtaAtSlip", "slip", self.slip)
 
     @property
@@ -177,7 +186,8 @@ class MeanEtaOverBand:
 
     name: ClassVar[str] = "mean_eta_over_band"
 
-    def __post_init__(self) -> None:
+    def validate(self) -> None:
+        """ValueError for a band outside [0, 1], s1 ≤ s0 or an order outside [2, 64]."""
         _check_slip("MeanEtaOverBand", "s0", self.s0)
         _check_slip("MeanEtaOverBand", "s1", self.s1)
         if is_concrete(self.s0) and is_concrete(self.s1) and not float(self.s1) > float(self.s0):
@@ -196,7 +206,7 @@ class MeanEtaOverBand:
         self, soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
     ) -> ObjectiveEval:
         static = solve_static(soil, wheel, load, options)
-        x, w = _unit_gauss_legendre(self.order)
+        x, w = gauss_legendre(self.order)
         dtype = jnp.result_type(wheel.D)
         s0 = jnp.asarray(self.s0, dtype)
         s1 = jnp.asarray(self.s1, dtype)
@@ -205,13 +215,6 @@ class MeanEtaOverBand:
         value = jnp.sum(jnp.asarray(w, dtype) * p.eta)  # weights sum to 1: a mean
         W = jnp.asarray(load.W, dtype)
         return _record(value, 0.5 * (s0 + s1), jnp.max(p.eta), W, static, wheel, load, p, jnp.ones((), bool))
-
-
-@functools.cache
-def _unit_gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss–Legendre nodes on [0, 1] and weights summing to 1 (numpy float64)."""
-    x, w = np.polynomial.legendre.leggauss(order)
-    return (x + 1.0) / 2.0, w / 2.0
 
 
 def _drawbar_residual(slip, args, options):
@@ -240,7 +243,8 @@ class EtaAtDrawbar:
 
     name: ClassVar[str] = "eta_at_drawbar"
 
-    def __post_init__(self) -> None:
+    def validate(self) -> None:
+        """ValueError for a negative DP_required or root-finder sizes out of range."""
         check_range("EtaAtDrawbar", "DP_required", self.DP_required, unit="N")
         for field, lo in (("scan_points", 4), ("refine_steps", 2)):
             v = getattr(self, field)
@@ -294,7 +298,9 @@ def eta_at_slip(
         slip: slip ratio s ∈ [0, 1].
         options: model options (torque reading etc.).
     """
-    return EtaAtSlip(slip).evaluate(soil, wheel, load, options).value
+    objective = EtaAtSlip(slip)
+    objective.validate()
+    return objective.evaluate(soil, wheel, load, options).value
 
 
 def mean_eta_over_band(
@@ -307,11 +313,15 @@ def mean_eta_over_band(
     order: int = 8,
 ) -> jax.Array:
     """Mean η over the slip band [s0, s1] (Gauss–Legendre, ``order`` nodes)."""
-    return MeanEtaOverBand(s0, s1, order).evaluate(soil, wheel, load, options).value
+    objective = MeanEtaOverBand(s0, s1, order)
+    objective.validate()
+    return objective.evaluate(soil, wheel, load, options).value
 
 
 def eta_at_drawbar(
     soil: Soil, wheel: Wheel, load: Load, DP_required: ArrayLike, options: ModelOptions = DEFAULT_OPTIONS
 ) -> jax.Array:
     """η at the smallest slip where DP(s) = ``DP_required`` [N] (implicit root in s)."""
-    return EtaAtDrawbar(DP_required).evaluate(soil, wheel, load, options).value
+    objective = EtaAtDrawbar(DP_required)
+    objective.validate()
+    return objective.evaluate(soil, wheel, load, options).value

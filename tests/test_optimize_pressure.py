@@ -21,7 +21,7 @@ from optimize import (
     EtaAtDrawbar,
     EtaAtSlip,
     MeanEtaOverBand,
-    _pressure,
+    _evaluation,
     objective_curve,
     optimal_design,
     optimal_pressure,
@@ -160,7 +160,7 @@ def test_joint_design_beats_pressure_alone_and_matches_grid():
     60 × 24 grid; a wider wheel helps, so b ends on its bound."""
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
     objective = EtaAtSlip(0.2)
-    before = dict(_pressure.TRACE_COUNTS)
+    before = dict(_evaluation.TRACE_COUNTS)
     res = optimal_design(soil, wheel, load, objective, {"P_w": BOUNDS, "b": (0.05, 0.2)}, options=TREAD)
     one_d = optimal_pressure(soil, wheel, load, objective, BOUNDS, options=TREAD)
     best = -np.inf
@@ -175,21 +175,21 @@ def test_joint_design_beats_pressure_alone_and_matches_grid():
     assert res.objective > one_d.objective  # b = 0.1 m is inside the box
     assert res.evaluations < 60 * 24 * objective.cost
     if before.get("ascent_step"):
-        assert _pressure.TRACE_COUNTS == before  # 1-D and joint share one compilation
+        assert _evaluation.TRACE_COUNTS == before  # 1-D and joint share one compilation
 
 
 def test_optimiser_step_does_not_retrace():
     """New slip, bounds, soil, load, starts: numbers are data, nothing is traced again."""
     soil, wheel = jw.paper_soil(), jw.paper_wheel(5000.0)
     optimal_pressure(soil, wheel, load_of("earth"), EtaAtSlip(0.2), BOUNDS, options=TREAD)
-    before = dict(_pressure.TRACE_COUNTS)
+    before = dict(_evaluation.TRACE_COUNTS)
     assert before["ascent_step"] >= 1 and before["evaluate_batch"] >= 1
     res = optimal_pressure(
         soft_soil(), wheel, load_of("mars"), EtaAtSlip(0.35), (800.0, 9000.0), options=TREAD
     )
     res2 = optimal_pressure(soil, wheel.replace(h=0.03), jw.Load(30.0), EtaAtSlip(0.1), BOUNDS, options=TREAD)
     assert res.valid and res2.valid and res.iterations > 1 and res2.iterations > 1
-    assert dict(_pressure.TRACE_COUNTS) == before
+    assert dict(_evaluation.TRACE_COUNTS) == before
 
 
 def test_bad_input_names_the_parameter():
@@ -197,9 +197,9 @@ def test_bad_input_names_the_parameter():
     with pytest.raises(ValueError, match="bounds for P_w"):
         optimal_pressure(soil, wheel, load, EtaAtSlip(0.2), (2000.0, 1000.0))
     with pytest.raises(ValueError, match="EtaAtSlip.slip"):
-        EtaAtSlip(-0.1)
+        optimal_pressure(soil, wheel, load, EtaAtSlip(-0.1))
     with pytest.raises(ValueError, match="s1 = "):
-        MeanEtaOverBand(0.4, 0.1)
+        MeanEtaOverBand(0.4, 0.1).validate()
     with pytest.raises(ValueError, match="rigid"):
         optimal_pressure(soil, jw.Wheel.rigid_wheel(0.2, 0.1), load, EtaAtSlip(0.2))
 

@@ -1,0 +1,111 @@
+"""The projected multi-start ascent: a loop of one compiled, vmapped optax step.
+
+All starts step together (vmapped) on v = (u − u_start)/scale, u the logarithms of
+:data:`optimize._evaluation.FIELDS`. Each step takes the exact gradient of the merit
+η − ρ·penalty (the implicitly differentiated solvers), applies the injected optax
+transformation, and projects v back onto the start's box [v_lo, v_hi]. The loop stops
+when no start moves by ``tol`` in u, or after ``max_iter`` steps; every evaluated
+iterate is kept in the history.
+
+The loop runs on the host around one jitted step. A ``lax.while_loop`` would keep the
+whole loop in one compiled program, but XLA then compiles the step's gradient with
+other roundings: at an interior optimum, where dη/du cancels to ~1e-10, the reported
+gradient moved by 4e-12 relative, against outputs held to 1e-12.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from ._constraints import admissible, penalty
+from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress, design
+
+
+def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
+    u = u_ref + scale * v
+    ev = objective.evaluate(soil, design(wheel, u), load, options)
+    # Outside the admissible set the value can be NaN; it is replaced by 0 there so the
+    # penalty alone steers. The core computes such lanes on finite placeholders, so the
+    # zero cotangent stays finite.
+    value = jnp.where(jnp.isfinite(ev.value), ev.value, 0.0)
+    merit = value - weight * penalty(ev)
+    return -merit, (ev, admissible(ev))
+
+
+@functools.partial(jax.jit, static_argnames=("options", "optimizer"))
+def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, options, optimizer):
+    """One projected optax step for every start (rows of v), value and gradient at v.
+
+    Compiled once per objective type, options, optimizer and dtype.
+    """
+    TRACE_COUNTS["ascent_step"] += 1
+    objective, soil, wheel, load = problem
+
+    def f(vi, ui, si):
+        return _neg_merit(vi, ui, si, objective, soil, wheel, load, weight, options)
+
+    (neg, (ev, ok)), grad = jax.vmap(jax.value_and_grad(f, has_aux=True))(v, u_ref, scale)
+    # A non-finite gradient (a lane outside every equilibrium) must not turn the iterate
+    # into NaN: that lane then holds still.
+    grad = jnp.where(jnp.isfinite(grad), grad, 0.0)
+    updates, opt_state = jax.vmap(optimizer.update)(grad, opt_state, v)
+    v_new = jnp.clip(optax.apply_updates(v, updates), v_lo, v_hi)  # projection
+    return v_new, opt_state, -neg, grad, ev, ok
+
+
+def ascent(
+    batcher: Batcher,
+    u_start: np.ndarray,
+    u_lo: np.ndarray,
+    u_hi: np.ndarray,
+    scale: np.ndarray,
+    weight: float,
+    max_iter: int,
+    tol: float,
+    callback: Progress | None,
+    optimizer: optax.GradientTransformation,
+) -> dict:
+    """The projected optax loop, all starts together. Returns the history.
+
+    ``u_start``, ``u_lo``, ``u_hi`` and ``scale`` have one row per start and one column
+    per optimised field; the fixed fields ride along with a zero-width box. History:
+    ``u`` (iterations, starts, fields), ``value``, ``ok`` (iterations, starts),
+    ``grad_u`` (d merit / du), ``ev`` (the evaluations, leaves (iterations, starts)).
+    """
+    dtype = batcher.dtype
+    idx = batcher.index
+    full_scale = batcher.full(scale, fill=np.ones(len(FIELDS)))
+    u_ref = jnp.asarray(batcher.full(u_start), dtype)
+    sc = jnp.asarray(full_scale, dtype)
+    v_lo = jnp.asarray(batcher.full((u_lo - u_start) / scale, fill=np.zeros(len(FIELDS))), dtype)
+    v_hi = jnp.asarray(batcher.full((u_hi - u_start) / scale, fill=np.zeros(len(FIELDS))), dtype)
+    v = jnp.zeros_like(u_ref)
+    state = jax.vmap(optimizer.init)(v)
+    w = jnp.asarray(weight, dtype)
+    hist: dict[str, list] = {"u": [], "value": [], "ok": [], "grad_u": [], "ev": []}
+    for it in range(max_iter):
+        v_new, state, _merit, grad, ev, ok = _ascent_step(
+            v, state, u_ref, sc, v_lo, v_hi, batcher.args, w, options=batcher.options, optimizer=optimizer
+        )
+        hist["u"].append(np.asarray(u_ref + sc * v)[:, idx])
+        hist["value"].append(np.asarray(ev.value))
+        hist["ok"].append(np.asarray(ok))
+        hist["grad_u"].append((-np.asarray(grad) / full_scale)[:, idx])  # d merit / du
+        hist["ev"].append(jax.tree_util.tree_map(np.asarray, ev))
+        move = float(np.max(np.abs(np.asarray(v_new - v) * full_scale)))
+        v = v_new
+        if callback is not None:
+            vals = np.where(hist["ok"][-1], hist["value"][-1], -np.inf)
+            callback("ascent", it + 1, max_iter, float(np.max(vals)) if np.isfinite(vals).any() else None)
+        # Sign steps never idle, so a quiet step means converged, or pinned on a bound
+        # by the projection.
+        if move < tol:
+            break
+    out = {k: np.stack(x) for k, x in hist.items() if k != "ev"}
+    out["ev"] = jax.tree_util.tree_map(lambda *xs: np.stack(xs), *hist["ev"])
+    return out

@@ -1,0 +1,136 @@
+"""The joint design search: several wheel fields (P_w, D, b, h) in a log box.
+
+Seeded random samples give the starts, the quadratic exterior penalty of
+:mod:`optimize._constraints` stands for the constraints (no box-shaped admissible set
+exists here to project onto), and the same compiled ascent as the 1-D search
+(:mod:`optimize._ascent`) does the rest.
+"""
+
+from __future__ import annotations
+
+import collections
+from collections.abc import Mapping
+
+import numpy as np
+import optax
+
+from jaxwheel import Load, ModelOptions, Soil, Wheel
+
+from ._ascent import ascent
+from ._constraints import CONSTRAINTS, margins, violated
+from ._evaluation import DEFAULT_OPTIONS, FIELDS, Batcher, Progress, check_bounds, index, prepare
+from ._objectives import Objective
+from ._result import OptimumResult, best_iterate, no_optimum, optimum
+from ._step import default_optimizer
+
+
+def _box(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+    """The checked box, in FIELDS order."""
+    if not bounds:
+        raise ValueError("optimal_design: bounds must name at least one field of " + str(FIELDS))
+    unknown = sorted(set(bounds) - set(FIELDS))
+    if unknown:
+        raise ValueError(f"optimal_design: bounds name unknown fields {unknown}; valid: {FIELDS}")
+    return {f: check_bounds(f, *bounds[f]) for f in FIELDS if f in bounds}
+
+
+def _active(fields, u_best, lo, hi, ev_best, tol: float, active_tol: float) -> list[str]:
+    """Bounds the optimum sits on, and constraints whose margin is below ``active_tol``."""
+    active = []
+    for i, f in enumerate(fields):
+        if abs(u_best[i] - lo[i]) <= max(10 * tol, 1e-9):
+            active.append(f"{f}_min")
+        if abs(u_best[i] - hi[i]) <= max(10 * tol, 1e-9):
+            active.append(f"{f}_max")
+    m = margins(ev_best)
+    active += [name for name in CONSTRAINTS if name != "dynamic_equilibrium" and float(m[name]) < active_tol]
+    return active
+
+
+def optimal_design(
+    soil: Soil,
+    wheel: Wheel,
+    load: Load,
+    objective: Objective,
+    bounds: Mapping[str, tuple[float, float]],
+    *,
+    options: ModelOptions = DEFAULT_OPTIONS,
+    torque: str | None = None,
+    n_samples: int = 64,
+    n_starts: int = 2,
+    seed: int = 0,
+    penalty_weight: float = 100.0,
+    max_iter: int = 100,
+    tol: float = 1e-5,
+    active_tol: float = 1e-3,
+    optimizer: optax.GradientTransformation | None = None,
+    callback: Progress | None = None,
+) -> OptimumResult:
+    """Maximise ``objective`` jointly over several wheel fields within a box.
+
+    Fields (any of ``P_w``, ``D``, ``b``, ``h``; SI units) are optimised as logarithms,
+    projected onto the box ``bounds``. Starts: the best admissible of ``n_samples``
+    log-uniform random designs (``numpy.random.default_rng(seed)``). Constraints: the
+    quadratic exterior penalty ``penalty_weight`` × Σ min(0, m_i)² on the margins of
+    :mod:`optimize._constraints`; only admissible iterates are candidates, so the
+    answer is admissible, but on a curved constraint it lies within about one final
+    step (≈ ``tol`` in log units) inside it. A constraint is named active when its
+    margin is below ``active_tol``; a bound when the optimum sits on it.
+
+    Args:
+        soil, wheel, load: the case; fields of ``wheel`` not in ``bounds`` stay fixed.
+        objective: one of :mod:`optimize._objectives`.
+        bounds: field -> (lower, upper), 0 < lower < upper.
+        options, torque: model options (``torque`` overrides).
+        n_samples, n_starts, seed: the random start stage.
+        penalty_weight: ρ of the exterior penalty (η is O(1), margins dimensionless).
+        max_iter, tol: the optax loop (stop when every start moves < ``tol`` in log).
+        active_tol: margin below which a constraint counts as active.
+        optimizer: the optax transformation of the ascent, on v = (u − start)/(box/8)
+            per field; default :func:`optimize._step.default_optimizer`.
+        callback: progress callback, as in :func:`optimize.optimal_pressure`.
+    """
+    box = _box(bounds)
+    fields = tuple(box)
+    for name, v, low in (("n_samples", n_samples, 1), ("n_starts", n_starts, 1)):
+        if not isinstance(v, int) or not low <= v <= 100000:
+            raise ValueError(f"optimal_design: {name} = {v!r} is outside the valid range [{low}, 100000]")
+    soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
+    batch = Batcher(2 * n_starts, objective, soil, wheel, load, fields, options, dtype)
+    lo = np.log([box[f][0] for f in fields])
+    hi = np.log([box[f][1] for f in fields])
+    u_s = lo + (hi - lo) * np.random.default_rng(seed).random((n_samples, len(fields)))
+    ev_s, ok_s = batch(u_s)
+    if callback is not None:
+        callback("scan", n_samples, n_samples, None)
+    value_s = np.asarray(ev_s.value)
+    names_s = [violated(ev_s, j) for j in range(n_samples)]
+    common = dict(
+        objective_name=objective.name,
+        objective_description=objective.describe(),
+        torque=options.torque,
+        fields=fields,
+        bounds=box,
+        scan={"x": np.exp(u_s), "objective": value_s, "admissible": ok_s, "violated": names_s},
+    )
+    good = np.nonzero(ok_s)[0]
+    if good.size == 0:
+        counts = collections.Counter(n for ns in names_s for n in ns)
+        message = f"no admissible design among {n_samples} samples of the box: " + ", ".join(
+            f"{k} fails at {v}" for k, v in counts.items()
+        )
+        return no_optimum(common, batch.lanes_computed * objective.cost, np.zeros((0, len(fields))), message)
+    chosen = list(good[np.argsort(-value_s[good])][:n_starts])
+    chosen += [chosen[0]] * (n_starts - len(chosen))
+    u_start = u_s[chosen]
+    optimizer = default_optimizer() if optimizer is None else optimizer
+    hist = ascent(
+        batch, u_start, np.tile(lo, (n_starts, 1)), np.tile(hi, (n_starts, 1)),
+        np.tile((hi - lo) / 8.0, (n_starts, 1)), penalty_weight, max_iter, tol, callback, optimizer,
+    )  # fmt: skip
+    evaluations = (batch.lanes_computed + 2 * hist["u"].shape[0] * n_starts) * objective.cost
+    at = best_iterate(hist)
+    if at is None:
+        raise AssertionError("unreachable: the starts are admissible")  # pragma: no cover
+    active = _active(fields, hist["u"][at], lo, hi, index(hist["ev"], at), tol, active_tol)
+    return optimum(common, hist, at, active, evaluations, np.exp(u_start), objective.name)

@@ -1,0 +1,190 @@
+"""The outcome of a design search (:class:`OptimumResult`) and its constructors."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ._constraints import margins, satisfied
+from ._evaluation import index
+
+
+@dataclasses.dataclass(frozen=True)
+class OptimumResult:
+    """Outcome of a design search. SI units (Pa, m); objectives are η [-].
+
+    Attributes:
+        objective_name: ``eta_at_slip``, ``mean_eta_over_band`` or ``eta_at_drawbar``.
+        objective_description: the objective in words, with its parameters.
+        torque: the torque reading used (``"paper"`` or ``"tread"``).
+        fields: the wheel fields optimised.
+        bounds: field -> (lower, upper) bounds searched.
+        valid: an admissible optimum was found. If False, ``design`` and ``objective``
+            are None and ``message`` says why.
+        design: field -> optimal value (None if not valid).
+        objective: objective value at the optimum (None if not valid).
+        gradient: field -> d objective / d field at the optimum [1/unit] (non-zero at an
+            optimum on a constraint or bound: the objective would improve beyond it).
+        operating_slip: the slip of the objective at the optimum (s*, for a drawbar pull).
+        iterations: gradient steps taken (the same for every start).
+        evaluations: model evaluations spent, all stages (see :mod:`optimize._search1d`).
+        active_constraints: constraints (and ``P_w_min``-style bounds, ``rigid_cut``)
+            the optimum sits on.
+        margins: constraint margins at the optimum (≥ 0 admissible).
+        validity: the model's flags at the optimum (constraint -> holds, and ``rigid``).
+        starts: the start values of the fields, one row per start.
+        history: ``x`` (iterations, starts, fields), ``objective`` (iterations, starts),
+            ``admissible`` (iterations, starts), one entry per evaluated iterate.
+        scan: ``x`` (points, fields), ``objective``, ``admissible``, ``violated`` (names
+            per point) of the coarse stage.
+        message: a one-line summary.
+    """
+
+    objective_name: str
+    objective_description: str
+    torque: str
+    fields: tuple[str, ...]
+    bounds: dict[str, tuple[float, float]]
+    valid: bool
+    design: dict[str, float] | None
+    objective: float | None
+    gradient: dict[str, float] | None
+    operating_slip: float | None
+    iterations: int
+    evaluations: int
+    active_constraints: tuple[str, ...]
+    margins: dict[str, float] | None
+    validity: dict[str, bool] | None
+    starts: np.ndarray
+    history: dict[str, np.ndarray]
+    scan: dict[str, Any]
+    message: str
+
+    @property
+    def P_w_opt(self) -> float | None:
+        """The optimal wheel pressure [Pa], or None when no admissible design exists."""
+        return None if self.design is None else self.design.get("P_w")
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``jaxwheel-optimum/1`` record (JSON-ready: None and non-finite numbers
+        become null)."""
+        return _json_ready(
+            {
+                "schema": "jaxwheel-optimum/1",
+                "P_w_opt": self.P_w_opt,
+                "objective": self.objective,
+                "objective_name": self.objective_name,
+                "objective_description": self.objective_description,
+                "iterations": self.iterations,
+                "evaluations": self.evaluations,
+                "active_constraints": list(self.active_constraints),
+                "valid": self.valid,
+                "torque": self.torque,
+                "design": self.design,
+                "gradient": self.gradient,
+                "operating_slip": self.operating_slip,
+                "bounds": {k: list(v) for k, v in self.bounds.items()},
+                "margins": self.margins,
+                "message": self.message,
+            }
+        )
+
+
+def _json_ready(x):
+    if isinstance(x, dict):
+        return {k: _json_ready(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_ready(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def scalar_dict(d: Mapping[str, Any]) -> dict:
+    """Concrete scalars as Python bools and floats."""
+    return {k: (bool(v) if np.asarray(v).dtype == bool else float(v)) for k, v in d.items()}
+
+
+def public_history(hist) -> dict[str, np.ndarray]:
+    """The ascent history as the result reports it (field values, not logarithms)."""
+    if not hist:
+        return {}
+    return {"x": np.exp(hist["u"]), "objective": hist["value"], "admissible": hist["ok"]}
+
+
+def no_optimum(
+    common: dict,
+    evaluations: int,
+    starts: np.ndarray,
+    message: str,
+    hist: dict | None = None,
+) -> OptimumResult:
+    """The result when no admissible design was found: flags and a message, no number."""
+    return OptimumResult(
+        **common,
+        valid=False,
+        design=None,
+        objective=None,
+        gradient=None,
+        operating_slip=None,
+        iterations=0 if hist is None else hist["u"].shape[0],
+        evaluations=evaluations,
+        active_constraints=(),
+        margins=None,
+        validity=None,
+        starts=starts,
+        history=public_history(hist),
+        message=message,
+    )
+
+
+def best_iterate(hist: dict) -> tuple[int, int] | None:
+    """(iteration, start) of the best admissible iterate, or None when there is none."""
+    value = np.where(hist["ok"], hist["value"], -np.inf)
+    if not np.isfinite(value).any():
+        return None
+    it, k = np.unravel_index(np.argmax(value), value.shape)
+    return int(it), int(k)
+
+
+def optimum(
+    common: dict,
+    hist: dict,
+    at: tuple[int, int],
+    active: list[str],
+    evaluations: int,
+    starts: np.ndarray,
+    objective_name: str,
+    unit: str = "",
+) -> OptimumResult:
+    """The result at the iterate ``at`` of the history, on the ``active`` constraints."""
+    it, k = at
+    ev = index(hist["ev"], at)
+    x = np.exp(hist["u"][it, k])
+    design = {f: float(x[i]) for i, f in enumerate(common["fields"])}
+    gradient = {f: float(hist["grad_u"][it, k, i] / x[i]) for i, f in enumerate(common["fields"])}
+    flags = scalar_dict(satisfied(ev))
+    flags["rigid"] = bool(ev.validity.rigid)
+    obj = float(ev.value)
+    on = f"; on {', '.join(active)}" if active else ""
+    where = ", ".join(f"{f} = {v:.6g}{unit}" for f, v in design.items())
+    return OptimumResult(
+        **common,
+        valid=True,
+        design=design,
+        objective=obj,
+        gradient=gradient,
+        operating_slip=float(ev.slip),
+        iterations=hist["u"].shape[0],
+        evaluations=evaluations,
+        active_constraints=tuple(dict.fromkeys(active)),
+        margins=scalar_dict(margins(ev)),
+        validity=flags,
+        starts=starts,
+        history=public_history(hist),
+        message=f"{objective_name} = {obj:.6g} at {where}{on}",
+    )
