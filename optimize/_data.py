@@ -371,3 +371,42 @@ def write_csv(data: WheelData, path: str | os.PathLike, *, comments: Sequence[st
         w.writerow(names)
         for i in range(data.n_rows):
             w.writerow(["" if not np.isfinite(columns[k][i]) else repr(float(columns[k][i])) for k in names])
+
+
+def as_list(x, kind):
+    """``x`` as a non-empty list of ``kind`` (one ``kind`` becomes a list of one)."""
+    if isinstance(x, kind):
+        return [x]
+    x = list(x)
+    if not x or not all(isinstance(e, kind) for e in x):
+        raise TypeError(f"expected a {kind.__name__} or a non-empty sequence of them")
+    return x
+
+
+def concat_data(datas: list[WheelData]) -> WheelData:
+    """The rows of several data sets, in order (σ given in all or in none per quantity)."""
+    if len(datas) == 1:
+        return datas[0]
+    quantities = [q for q in QUANTITIES if any(q in d.values for d in datas)]
+    n = [d.n_rows for d in datas]
+
+    def cat(get):
+        return np.concatenate([get(d, k) for d, k in zip(datas, n, strict=True)])
+
+    values = {q: cat(lambda d, k, q=q: d.values.get(q, np.full(k, np.nan))) for q in quantities}
+    sigma = {}
+    for q in quantities:
+        has = [q in d.sigma for d in datas if q in d.values]
+        if any(has) and not all(has):
+            raise ValueError(
+                f"sigma_{q} is given in some data sets but not in others: give it in all or none"
+            )
+        if all(has) and has:
+            sigma[q] = cat(lambda d, k, q=q: d.sigma.get(q, np.full(k, np.nan)))
+    return WheelData(
+        slip=cat(lambda d, k: d.slip),
+        load_N=cat(lambda d, k: d.load_N),
+        values=values,
+        sigma=sigma,
+        source="+".join(d.source for d in datas),
+    )

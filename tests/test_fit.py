@@ -294,7 +294,7 @@ def test_cli_fit_bad_arguments(tmp_path, capsys, extra, needle):
 def test_jacobian_matches_finite_differences(flex):
     """The fit's exact derivatives (implicit VJPs through both solves) against central
     differences of the same model outputs, for every soil field."""
-    from optimize._fit import PARAM_NAMES, _outputs_and_jacobian, _row_wheels
+    from optimize._fit_problem import PARAM_NAMES, _outputs_and_jacobian, _row_wheels
 
     soil, wheel, data = flex
     vec = np.asarray([float(np.asarray(getattr(soil, n))) for n in PARAM_NAMES])
@@ -350,7 +350,7 @@ def test_optimum_agrees_with_scipy_least_squares(rigid_pair):
 def test_fits_share_one_compilation(flex, one_load):
     """Fits of other data, other parameter sets and the CLI reuse the compiled model
     (one compile per wheel kind, row bucket and model options)."""
-    from optimize._fit import _outputs_and_jacobian
+    from optimize._fit_problem import _outputs_and_jacobian
 
     soil, wheel, data = flex
     fit_soil(data, wheel, soil.replace(k_phi=7e5), params=("k_phi",), options=FAST)  # compiled here
