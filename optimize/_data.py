@@ -207,40 +207,8 @@ def _col(header: Sequence[str], name: str) -> str:
     return f"{list(header).index(name) + 1} ({name})" if name in header else f"({name})"
 
 
-def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
-    """Read single-wheel test data from a CSV file with a header row (format above).
-
-    Args:
-        path: the CSV file.
-        load_N: one load W [N] for rows without a ``load_N`` column or with an empty
-            ``load_N`` cell. Rows with a load of their own keep it.
-
-    Returns:
-        A :class:`WheelData` in SI units.
-
-    Raises:
-        ValueError: a one-line message ``FILE: line L, column C (NAME): what is wrong`` for
-            a missing header, an unknown, duplicated or missing required column, a row
-            with the wrong number of cells, a non-numeric or non-finite cell, a slip
-            outside [−1, 1], a load or σ ≤ 0, a σ missing where its quantity is measured,
-            or a row without a load.
-        FileNotFoundError: no such file.
-    """
-    path_s = os.fspath(path)
-    if load_N is not None and not (math.isfinite(load_N) and load_N > 0):
-        raise ValueError(f"load_N = {load_N!r} N is outside the valid range (0, inf) N")
-    with open(path_s, newline="", encoding="utf-8-sig") as fh:
-        lines = list(enumerate(csv.reader(fh), start=1))
-    # Drop blank and comment lines; keep line numbers for the messages.
-    lines = [(i, row) for i, row in lines if row and any(c.strip() for c in row)]
-    lines = [(i, row) for i, row in lines if not row[0].lstrip().startswith("#")]
-    if not lines:
-        raise _err(
-            path_s,
-            1,
-            "1",
-            "empty file: expected a header row naming the columns, e.g. 'slip,load_N,drawbar_N'",
-        )
+def _header(path_s: str, lines, load_N: float | None):
+    """Check the header row: (line number, column names, canonical -> name, measured)."""
     hline, header = lines[0]
     header = [h.strip() for h in header]
     for ci, h in enumerate(header):
@@ -284,6 +252,75 @@ def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
             path_s, hline, "(load_N)", "required column 'load_N' is missing (or give one load for all rows)"
         )
 
+    return hline, header, seen, measured
+
+
+def _cell(path_s: str, i: int, header, name: str, cell: str, load_N: float | None) -> float:
+    """One cell of data row ``i`` (line number) as a number in the column's unit."""
+    col = _col(header, name)
+    cell = cell.strip()
+    if cell == "":
+        value = math.nan
+    else:
+        try:
+            value = float(cell)
+        except ValueError:
+            raise _err(path_s, i, col, f"{cell!r} is not a number") from None
+        if not math.isfinite(value):
+            raise _err(path_s, i, col, f"{cell!r} is not a finite number (leave missing cells empty)")
+    canon = _COLUMNS[name][0]
+    if canon == "slip":
+        if math.isnan(value):
+            raise _err(path_s, i, col, "empty cell: every row needs a slip")
+        if not -1.0 <= value <= 1.0:
+            raise _err(path_s, i, col, f"slip = {value!r} is outside the valid range [-1, 1]")
+    elif canon == "load_N":
+        if math.isnan(value):
+            if load_N is None:
+                raise _err(path_s, i, col, "empty cell and no load given for all rows")
+            value = float(load_N)
+        if value <= 0.0:
+            raise _err(path_s, i, col, f"load = {value!r} N is outside the valid range (0, inf) N")
+    elif canon.startswith("sigma_") and not math.isnan(value) and value <= 0.0:
+        raise _err(path_s, i, col, f"sigma = {value!r} is outside the valid range (0, inf)")
+    return value
+
+
+def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
+    """Read single-wheel test data from a CSV file with a header row (format above).
+
+    Args:
+        path: the CSV file.
+        load_N: one load W [N] for rows without a ``load_N`` column or with an empty
+            ``load_N`` cell. Rows with a load of their own keep it.
+
+    Returns:
+        A :class:`WheelData` in SI units.
+
+    Raises:
+        ValueError: a one-line message ``FILE: line L, column C (NAME): what is wrong`` for
+            a missing header, an unknown, duplicated or missing required column, a row
+            with the wrong number of cells, a non-numeric or non-finite cell, a slip
+            outside [−1, 1], a load or σ ≤ 0, a σ missing where its quantity is measured,
+            or a row without a load.
+        FileNotFoundError: no such file.
+    """
+    path_s = os.fspath(path)
+    if load_N is not None and not (math.isfinite(load_N) and load_N > 0):
+        raise ValueError(f"load_N = {load_N!r} N is outside the valid range (0, inf) N")
+    with open(path_s, newline="", encoding="utf-8-sig") as fh:
+        lines = list(enumerate(csv.reader(fh), start=1))
+    # Drop blank and comment lines; keep line numbers for the messages.
+    lines = [(i, row) for i, row in lines if row and any(c.strip() for c in row)]
+    lines = [(i, row) for i, row in lines if not row[0].lstrip().startswith("#")]
+    if not lines:
+        raise _err(
+            path_s,
+            1,
+            "1",
+            "empty file: expected a header row naming the columns, e.g. 'slip,load_N,drawbar_N'",
+        )
+    hline, header, seen, measured = _header(path_s, lines, load_N)
     body = lines[1:]
     if not body:
         raise _err(path_s, hline, "1", "no data rows after the header")
@@ -293,32 +330,7 @@ def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
             ci = min(len(row), len(header)) + 1
             raise _err(path_s, i, str(ci), f"{len(row)} cells, but the header has {len(header)} columns")
         for name, cell in zip(header, row, strict=True):
-            col = _col(header, name)
-            cell = cell.strip()
-            if cell == "":
-                value = math.nan
-            else:
-                try:
-                    value = float(cell)
-                except ValueError:
-                    raise _err(path_s, i, col, f"{cell!r} is not a number") from None
-                if not math.isfinite(value):
-                    raise _err(path_s, i, col, f"{cell!r} is not a finite number (leave missing cells empty)")
-            canon = _COLUMNS[name][0]
-            if canon == "slip":
-                if math.isnan(value):
-                    raise _err(path_s, i, col, "empty cell: every row needs a slip")
-                if not -1.0 <= value <= 1.0:
-                    raise _err(path_s, i, col, f"slip = {value!r} is outside the valid range [-1, 1]")
-            elif canon == "load_N":
-                if math.isnan(value):
-                    if load_N is None:
-                        raise _err(path_s, i, col, "empty cell and no load given for all rows")
-                    value = float(load_N)
-                if value <= 0.0:
-                    raise _err(path_s, i, col, f"load = {value!r} N is outside the valid range (0, inf) N")
-            elif canon.startswith("sigma_") and not math.isnan(value) and value <= 0.0:
-                raise _err(path_s, i, col, f"sigma = {value!r} is outside the valid range (0, inf)")
+            value = _cell(path_s, i, header, name, cell, load_N)
             cols[name].append(value * _COLUMNS[name][1])
     # A σ column must cover every row where its quantity is measured.
     for q in measured:

@@ -358,3 +358,29 @@ def test_fits_share_one_compilation(flex, one_load):
     fit_soil(data, wheel, soil.replace(k_phi=7e5), params=("k_phi", "phi"), options=FAST)
     fit_soil(one_load[2], wheel, soil.replace(n=1.2), params=("n", "k", "a_0"), options=FAST)
     assert _outputs_and_jacobian._cache_size() == before
+
+
+def test_levenberg_marquardt_matches_minpack():
+    """The fit's LM (optimize._lm) finds MINPACK's minimiser (scipy's least_squares,
+    method="lm") on a small nonlinear problem: a two-exponential decay, exact Jacobian."""
+    from scipy.optimize import least_squares
+
+    from optimize._lm import levenberg_marquardt
+
+    t = np.linspace(0.0, 4.0, 25)
+    rng = np.random.default_rng(3)
+    y = 2.0 * np.exp(-1.3 * t) + 0.5 * np.exp(-0.2 * t) + 0.01 * rng.standard_normal(t.size)
+
+    def r(x):
+        return x[0] * np.exp(-x[1] * t) + x[2] * np.exp(-x[3] * t) - y
+
+    def jac(x):
+        e1, e2 = np.exp(-x[1] * t), np.exp(-x[3] * t)
+        return np.stack([e1, -x[0] * t * e1, e2, -x[2] * t * e2], axis=1)
+
+    x0 = np.array([1.0, 1.0, 1.0, 0.1])
+    u, S, ok, why, _its = levenberg_marquardt(lambda x: (r(x), jac(x)), x0, 200, 1e-10, 1e-14, 1e-12)
+    ref = least_squares(r, x0, jac=jac, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    assert ok, why
+    np.testing.assert_allclose(u, ref.x, rtol=1e-8)
+    assert abs(S - 0.5 * float(ref.fun @ ref.fun)) <= 1e-12 * S
