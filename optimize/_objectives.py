@@ -22,10 +22,11 @@ Every ``evaluate`` returns an :class:`ObjectiveEval`: the value and everything t
 constraints (:mod:`optimize._constraints`) need, as data (nothing raises under jit),
 with the model's flags as one :class:`jaxwheel.Validity`.
 
-The objectives are checked by :meth:`validate` (eager; traced values pass), which the
-searches and the plain functions call: not in ``__post_init__``, because
-``jax.tree_util.register_dataclass`` rebuilds objects through the constructor, and a
-cotangent or a batched placeholder of an objective is no valid objective.
+The objectives are checked by :meth:`validate` (eager; traced values pass) when they are
+constructed, and again by the searches and the plain functions. They are
+:func:`jaxwheel.pytree_dataclass` types, like every jaxwheel parameter and result: JAX's
+tree rebuilds skip the constructor, so a cotangent or a batched placeholder of an
+objective is never "validated".
 The plain functions :func:`eta_at_slip`, :func:`mean_eta_over_band` and
 :func:`eta_at_drawbar` return the scalar alone (``params -> scalar`` losses).
 
@@ -53,6 +54,7 @@ from jaxwheel import (
     first_root,
     gauss_legendre,
     is_concrete,
+    pytree_dataclass,
     solve_dynamic,
     solve_static,
 )
@@ -60,8 +62,7 @@ from jaxwheel import (
 DEFAULT_OPTIONS = ModelOptions()
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class ObjectiveEval:
     """One evaluation of an objective, with the data its constraints need.
 
@@ -134,8 +135,7 @@ def _check_slip(owner: str, name: str, value: ArrayLike) -> None:
     check_range(owner, name, value, lo=0.0, hi=1.0)
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class EtaAtSlip:
     """η at one driving slip s ∈ [0, 1] (eq 18). Cost: one model evaluation.
 
@@ -149,6 +149,9 @@ class EtaAtSlip:
     slip: ArrayLike
 
     name: ClassVar[str] = "eta_at_slip"
+
+    def __post_init__(self) -> None:
+        self.validate()
 
     def validate(self) -> None:
         """ValueError for a concrete slip outside [0, 1]."""
@@ -171,8 +174,7 @@ class EtaAtSlip:
         return _record(p.eta, p.slip, p.eta, W, static, wheel, load, p, jnp.ones((), bool))
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class MeanEtaOverBand:
     """Mean η over the slip band [s0, s1] ⊂ [0, 1], Gauss–Legendre with ``order`` nodes.
 
@@ -185,6 +187,9 @@ class MeanEtaOverBand:
     order: int = dataclasses.field(default=8, metadata=dict(static=True))
 
     name: ClassVar[str] = "mean_eta_over_band"
+
+    def __post_init__(self) -> None:
+        self.validate()
 
     def validate(self) -> None:
         """ValueError for a band outside [0, 1], s1 ≤ s0 or an order outside [2, 64]."""
@@ -223,8 +228,7 @@ def _drawbar_residual(slip, args, options):
     return solve_dynamic(soil, wheel, load, static, slip, options).DP - dp_required
 
 
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
+@pytree_dataclass
 class EtaAtDrawbar:
     """η at the smallest slip s* ∈ [0, 1] with DP(s*) = ``DP_required`` [N].
 
@@ -242,6 +246,9 @@ class EtaAtDrawbar:
     refine_steps: int = dataclasses.field(default=12, metadata=dict(static=True))
 
     name: ClassVar[str] = "eta_at_drawbar"
+
+    def __post_init__(self) -> None:
+        self.validate()
 
     def validate(self) -> None:
         """ValueError for a negative DP_required or root-finder sizes out of range."""

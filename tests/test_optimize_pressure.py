@@ -107,7 +107,7 @@ def test_optimum_on_bottoming_constraint():
 
 
 def test_paper_torque_optimum_on_power_balance():
-    """torque="paper": η rises towards η > 1 as the wheel deflects (MODEL_NOTES), so the
+    """torque="paper": η rises towards η > 1 as the wheel deflects (docs/model.md), so the
     search runs into the power-balance constraint η ≤ 1 and says so."""
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
     objective = EtaAtSlip(0.2)
@@ -197,9 +197,9 @@ def test_bad_input_names_the_parameter():
     with pytest.raises(ValueError, match="bounds for P_w"):
         optimal_pressure(soil, wheel, load, EtaAtSlip(0.2), (2000.0, 1000.0))
     with pytest.raises(ValueError, match="EtaAtSlip.slip"):
-        optimal_pressure(soil, wheel, load, EtaAtSlip(-0.1))
+        EtaAtSlip(-0.1)  # validated on construction
     with pytest.raises(ValueError, match="s1 = "):
-        MeanEtaOverBand(0.4, 0.1).validate()
+        MeanEtaOverBand(0.4, 0.1)
     with pytest.raises(ValueError, match="rigid"):
         optimal_pressure(soil, jw.Wheel.rigid_wheel(0.2, 0.1), load, EtaAtSlip(0.2))
 
