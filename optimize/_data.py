@@ -36,6 +36,8 @@ from numpy.typing import ArrayLike
 
 #: The measured quantities, in the order used everywhere (residuals, JSON, plots).
 QUANTITIES: tuple[str, ...] = ("drawbar_N", "torque_Nm", "sinkage_m")
+#: The :class:`jaxwheel.Performance` field each measured quantity is compared with.
+MODEL_FIELD: dict[str, str] = {"drawbar_N": "DP", "torque_Nm": "T", "sinkage_m": "z"}
 
 #: Column names accepted in a CSV header, with the factor to SI.
 _COLUMNS: dict[str, tuple[str, float]] = {

@@ -26,7 +26,7 @@ import numpy as np
 
 import jaxwheel as jw
 
-from ._data import QUANTITIES, WheelData
+from ._data import MODEL_FIELD, QUANTITIES, WheelData
 from ._param_maps import PARAM_NAMES, ParamMap
 
 
@@ -48,7 +48,7 @@ def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
             p = jw.performance(_soil_from_vector(vec), w, jw.Load(W=W_i), s_i, options)
             v = p.validity
             flags = jnp.stack([v.static_feasible, v.dynamic_found, v.bottomed_out, v.eta_exceeds_one])
-            return jnp.stack([p.DP, p.T, p.z]), flags
+            return jnp.stack([getattr(p, MODEL_FIELD[q]) for q in QUANTITIES]), flags
 
         y, vjp, flags = jax.vjp(f, soil_vec, has_aux=True)
         (J,) = jax.vmap(vjp)(jnp.eye(3, dtype=y.dtype))

@@ -16,9 +16,7 @@ from numpy.typing import ArrayLike
 
 import jaxwheel as jw
 
-from ._data import QUANTITIES, WheelData, write_csv
-
-_OUTPUT = {"drawbar_N": "DP", "torque_Nm": "T", "sinkage_m": "z"}
+from ._data import MODEL_FIELD, QUANTITIES, WheelData, write_csv
 
 
 def synthetic_data(
@@ -68,16 +66,48 @@ def synthetic_data(
     >>> d.n_rows, sorted(d.sigma)
     (2, ['drawbar_N'])
     """
+    quantities = _checked_quantities(quantities)
+    W, s = _design_rows(loads, slips)
+    clean = _clean_values(soil, wheel, W, s, quantities, options)
+    sigma = _noise_sigmas(clean, quantities, noise, rel_noise)
+    rng = np.random.default_rng(seed)
+    values, sig_rows = {}, {}
+    for q in quantities:  # fixed order: the same seed gives the same draws
+        e = rng.standard_normal(W.size)
+        values[q] = clean[q] + sigma.get(q, 0.0) * e
+        if with_sigma and sigma.get(q, 0.0) > 0:
+            sig_rows[q] = np.full(W.size, sigma[q])
+    data = WheelData.from_arrays(
+        s,
+        W,
+        **values,
+        **{f"sigma_{q}": v for q, v in sig_rows.items()},
+        source="<synthetic>" if path is None else os.fspath(path),
+    )
+    if path is not None:
+        write_csv(data, path, comments=_provenance(soil, wheel, seed, options))
+    return data
+
+
+def _checked_quantities(quantities: Sequence[str]) -> tuple[str, ...]:
     quantities = tuple(quantities)
     bad = [q for q in quantities if q not in QUANTITIES]
     if bad or not quantities:
         raise ValueError(f"quantities = {list(quantities)!r}: unknown {bad}; valid: {list(QUANTITIES)}")
+    return quantities
+
+
+def _design_rows(loads: ArrayLike, slips: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Every load with every slip, load-major: (W, s) per row."""
     loads = np.atleast_1d(np.asarray(loads, np.float64))
     slips = np.atleast_1d(np.asarray(slips, np.float64))
     if loads.ndim != 1 or slips.ndim != 1:
         raise ValueError("synthetic_data: loads and slips must be numbers or 1-D arrays")
-    W = np.repeat(loads, slips.size)
-    s = np.tile(slips, loads.size)
+    return np.repeat(loads, slips.size), np.tile(slips, loads.size)
+
+
+def _clean_values(soil, wheel, W, s, quantities, options) -> dict[str, np.ndarray]:
+    """The model's noise-free value of each quantity per row; every row must be valid."""
     perf = jw.performance(soil, wheel, jw.Load(W=W), s, options)
     valid = np.asarray(perf.validity.valid)
     if not np.all(valid):
@@ -87,8 +117,11 @@ def synthetic_data(
             f"synthetic_data: the model has no valid result at load {W[i]!r} N, slip {s[i]!r} "
             f"({int((~valid).sum())} of {valid.size} points): {'; '.join(one.validity.reasons())}"
         )
-    clean = {q: np.asarray(getattr(perf, _OUTPUT[q]), np.float64) for q in quantities}
+    return {q: np.asarray(getattr(perf, MODEL_FIELD[q]), np.float64) for q in quantities}
 
+
+def _noise_sigmas(clean, quantities, noise, rel_noise) -> dict[str, float]:
+    """σ per quantity from absolute ``noise`` or ``rel_noise`` × the quantity's RMS."""
     sigma: dict[str, float] = {}
     for q, v in (noise or {}).items():
         if q not in quantities:
@@ -107,34 +140,19 @@ def synthetic_data(
     for q, v in sigma.items():
         if not (np.isfinite(v) and v >= 0):
             raise ValueError(f"noise σ for {q!r} = {v!r} is outside the valid range [0, inf)")
-    rng = np.random.default_rng(seed)
-    values, sig_rows = {}, {}
-    for q in quantities:  # fixed order: the same seed gives the same draws
-        e = rng.standard_normal(W.size)
-        values[q] = clean[q] + sigma.get(q, 0.0) * e
-        if with_sigma and sigma.get(q, 0.0) > 0:
-            sig_rows[q] = np.full(W.size, sigma[q])
-    data = WheelData.from_arrays(
-        s,
-        W,
-        **values,
-        **{f"sigma_{q}": v for q, v in sig_rows.items()},
-        source="<synthetic>" if path is None else os.fspath(path),
-    )
-    if path is not None:
-        write_csv(
-            data,
-            path,
-            comments=[
-                "synthetic single-wheel data (optimize.synthetic_data), seed " + str(seed),
-                "true soil: "
-                + ", ".join(
-                    f"{k}={float(np.asarray(getattr(soil, k)))!r}"
-                    for k in ("k_c", "k_phi", "n", "c", "phi", "k", "lam", "a_0", "a_1")
-                ),
-                f"wheel: D={float(np.asarray(wheel.D))!r} b={float(np.asarray(wheel.b))!r} "
-                + ("rigid" if wheel.rigid else f"P_w={float(np.asarray(wheel.P_w))!r}"),
-                f"options: torque={options.torque} braking={options.braking}",
-            ],
-        )
-    return data
+    return sigma
+
+
+def _provenance(soil, wheel, seed, options) -> list[str]:
+    """The CSV comment lines saying how the data were made."""
+    return [
+        "synthetic single-wheel data (optimize.synthetic_data), seed " + str(seed),
+        "true soil: "
+        + ", ".join(
+            f"{k}={float(np.asarray(getattr(soil, k)))!r}"
+            for k in ("k_c", "k_phi", "n", "c", "phi", "k", "lam", "a_0", "a_1")
+        ),
+        f"wheel: D={float(np.asarray(wheel.D))!r} b={float(np.asarray(wheel.b))!r} "
+        + ("rigid" if wheel.rigid else f"P_w={float(np.asarray(wheel.P_w))!r}"),
+        f"options: torque={options.torque} braking={options.braking}",
+    ]
