@@ -20,6 +20,7 @@ from ._batched import performance as performance
 from ._batched import static_state as static_state
 from ._batched import sweep as sweep
 from ._bekker import bekker_modulus as bekker_modulus
+from ._bulldozing import bulldozing_force as bulldozing_force
 from ._dynamic import Performance as Performance
 from ._dynamic import solve_dynamic as solve_dynamic
 from ._forces import SectionForces as SectionForces
@@ -28,11 +29,14 @@ from ._inputs import cast_tree as cast_tree
 from ._inputs import common_dtype as common_dtype
 from ._inputs import prepare_inputs as prepare_inputs
 from ._inputs import validate_inputs as validate_inputs
+from ._lateral import LateralForces as LateralForces
+from ._lateral import lateral_forces as lateral_forces
 from ._load import GRAVITY as GRAVITY
 from ._load import Load as Load
 from ._load import gravity_value as gravity_value
 from ._options import BRAKING_OPTIONS as BRAKING_OPTIONS
 from ._options import DEFAULT_OPTIONS as DEFAULT_OPTIONS
+from ._options import LATERAL_OPTIONS as LATERAL_OPTIONS
 from ._options import TORQUE_OPTIONS as TORQUE_OPTIONS
 from ._options import ModelOptions as ModelOptions
 from ._presets import PAPER_PRESSURES as PAPER_PRESSURES
@@ -47,6 +51,8 @@ from ._ranges import ParameterRange as ParameterRange
 from ._results import REASONS as REASONS
 from ._results import Reason as Reason
 from ._root import first_root as first_root
+from ._slip_sinkage import sinkage_exponent as sinkage_exponent
+from ._soil import SOIL_3D_FIELDS as SOIL_3D_FIELDS
 from ._soil import Soil as Soil
 from ._soil_library import SOILS as SOILS
 from ._soil_library import SoilRecord as SoilRecord

@@ -20,14 +20,16 @@ import math
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax.typing import ArrayLike
 
 from ._dynamic import Performance, solve_dynamic
-from ._inputs import cast_tree, common_dtype, prepare_inputs, validate_inputs
+from ._inputs import SLIP_ANGLE_RANGE, cast_tree, common_dtype, prepare_inputs, validate_inputs
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._soil import Soil
 from ._static import StaticState, solve_static
+from ._validate import check_range, is_concrete
 from ._wheel import Wheel
 
 
@@ -63,19 +65,20 @@ def _static_core(soil, wheel, load, options):
 
 
 @jax.jit(static_argnames=("options", "chunk_size"))
-def _performance_core(soil, wheel, load, slip, options, chunk_size):
-    (soil, wheel, load, slip), shape = _flatten_batch((soil, wheel, load, slip))
+def _performance_core(soil, wheel, load, slip, beta, options, chunk_size):
+    (soil, wheel, load, slip, beta), shape = _flatten_batch((soil, wheel, load, slip, beta))
 
     def one(i):
-        s, w, l, sl = jax.tree_util.tree_map(lambda x: x[i], (soil, wheel, load, slip))
-        return _with_masked_static(solve_dynamic(s, w, l, solve_static(s, w, l, options), sl, options))
+        s, w, l, sl, be = jax.tree_util.tree_map(lambda x: x[i], (soil, wheel, load, slip, beta))
+        st = solve_static(s, w, l, options)
+        return _with_masked_static(solve_dynamic(s, w, l, st, sl, options, slip_angle=be))
 
     out = _map(one, jnp.arange(slip.shape[0]), chunk_size)
     return _unflatten(out, shape)
 
 
 @jax.jit(static_argnames=("options", "chunk_size"))
-def _sweep_core(soil, wheel, load, slip, options, chunk_size):
+def _sweep_core(soil, wheel, load, slip, beta, options, chunk_size):
     (soil, wheel, load), shape = _flatten_batch((soil, wheel, load))
     statics = jax.vmap(lambda s, w, l: solve_static(s, w, l, options))(soil, wheel, load)
     n_slip = slip.shape[0]
@@ -84,10 +87,19 @@ def _sweep_core(soil, wheel, load, slip, options, chunk_size):
     def one(i):
         d, k = i // n_slip, i % n_slip
         s, w, l, st = jax.tree_util.tree_map(lambda x: x[d], (soil, wheel, load, statics))
-        return _with_masked_static(solve_dynamic(s, w, l, st, slip[k], options))
+        return _with_masked_static(solve_dynamic(s, w, l, st, slip[k], options, slip_angle=beta[k]))
 
     out = _map(one, jnp.arange(n_points), chunk_size)
     return _unflatten(out, shape + (n_slip,))
+
+
+def _slip_angle(slip_angle: ArrayLike, slip: jax.Array, options: ModelOptions) -> jax.Array:
+    """β checked eagerly (range, and that the seed model is not asked for one) and cast
+    to the dtype of the other inputs."""
+    check_range("", "slip_angle", slip_angle, lo=SLIP_ANGLE_RANGE[0], hi=SLIP_ANGLE_RANGE[1], unit="rad")
+    if options.lateral == "none" and is_concrete(slip_angle) and np.any(np.asarray(slip_angle) != 0):
+        raise ValueError("slip_angle != 0 needs a 3-D model: ModelOptions(lateral='ishigami' or 'isotropic')")
+    return jnp.asarray(slip_angle, slip.dtype)
 
 
 def static_state(
@@ -126,6 +138,7 @@ def performance(
     slip: ArrayLike,
     options: ModelOptions = DEFAULT_OPTIONS,
     *,
+    slip_angle: ArrayLike = 0.0,
     chunk_size: int | None = None,
 ) -> Performance:
     """Dynamic sinkage, forces, torque and tractive efficiency at slip ``s``.
@@ -138,7 +151,9 @@ def performance(
     Args:
         soil, wheel, load: the case (SI units).
         slip: slip ratio s ∈ [−1, 1] (eq 9).
-        options: torque/braking readings, quadrature order, solver sizes.
+        options: torque/braking readings, quadrature order, solver sizes, 3-D model.
+        slip_angle: slip angle β [rad] ∈ [−π/2, π/2], broadcasting like ``slip``; needs
+            ``options.lateral`` other than "none" unless 0 (docs/model.md, "The 3-D wheel").
         chunk_size: evaluate the flattened batch in chunks of this many points.
 
     >>> import jaxwheel as jw
@@ -147,7 +162,9 @@ def performance(
     >>> bool(p.valid), bool(abs(p.Fz - load.W) < 1e-6 * load.W)
     (True, True)
     """
-    return _performance_core(*prepare_inputs(soil, wheel, load, slip), options, chunk_size)
+    soil, wheel, load, slip = prepare_inputs(soil, wheel, load, slip)
+    beta = _slip_angle(slip_angle, slip, options)
+    return _performance_core(soil, wheel, load, slip, beta, options, chunk_size)
 
 
 def sweep(
@@ -157,6 +174,7 @@ def sweep(
     slip: ArrayLike,
     options: ModelOptions = DEFAULT_OPTIONS,
     *,
+    slip_angle: ArrayLike = 0.0,
     chunk_size: int | None = None,
 ) -> Performance:
     """Performance over a 1-D vector of slips for every design in the batch.
@@ -164,7 +182,8 @@ def sweep(
     The designs (leading axes of ``soil``, ``wheel``, ``load``, broadcast together) are
     solved statically once each; the result has shape ``batch_shape + (len(slip),)``.
     ``chunk_size`` evaluates the design × slip points in chunks (bounded memory for
-    10⁶ points and more). One compilation per shape, dtype and options.
+    10⁶ points and more). One compilation per shape, dtype and options. ``slip_angle``
+    [rad] is a scalar or a vector the length of ``slip`` (one β per slip point).
 
     >>> import numpy as np, jaxwheel as jw
     >>> soil, wheels, load = jw.paper_case()
@@ -175,4 +194,9 @@ def sweep(
     slip = jnp.asarray(slip)
     if slip.ndim != 1:
         raise ValueError(f"sweep: slip must be a 1-D vector, got shape {slip.shape}")
-    return _sweep_core(*prepare_inputs(soil, wheel, load, slip), options, chunk_size)
+    soil, wheel, load, slip = prepare_inputs(soil, wheel, load, slip)
+    beta = _slip_angle(slip_angle, slip, options)
+    if beta.ndim > 1 or (beta.ndim == 1 and beta.shape != slip.shape):
+        raise ValueError(f"sweep: slip_angle must be a scalar or of shape {slip.shape}, got {beta.shape}")
+    beta = jnp.broadcast_to(beta, slip.shape)
+    return _sweep_core(soil, wheel, load, slip, beta, options, chunk_size)

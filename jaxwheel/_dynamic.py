@@ -16,6 +16,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from ._bulldozing import bulldozing_force
 from ._forces import (
     SectionForces,
     drawbar_pull,
@@ -24,11 +25,13 @@ from ._forces import (
     total_resistance,
     tractive_efficiency,
 )
+from ._lateral import lateral_forces, slip_kinematics
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._ranges import in_range
 from ._root import first_root
+from ._slip_sinkage import dynamic_soil
 from ._soil import Soil
 from ._static import StaticState
 from ._stress import contact_geometry
@@ -53,6 +56,11 @@ class Performance:
         DP: drawbar pull H − R (eq 17).
         T: driving torque (eq 19).
         eta: tractive efficiency (eq 18); NaN for braking slip (see ``validity.braking``).
+        slip_angle: slip angle β [rad] (the 3-D model; 0 for the seed model).
+        Fy: lateral force of the soil on the wheel [N], positive for positive β (0 unless
+            ``ModelOptions.lateral`` is set).
+        Mz: aligning moment about the vertical axis through the axle [N·m], ∫ x dF_y with
+            x ahead of the axle.
         sections: forces and torques by contact section.
         static: the static state the dynamic solve used.
         validity: flags; NaN fields are always explained here.
@@ -72,6 +80,9 @@ class Performance:
     DP: jax.Array
     T: jax.Array
     eta: jax.Array
+    slip_angle: jax.Array
+    Fy: jax.Array
+    Mz: jax.Array
     sections: SectionForces
     static: StaticState
     validity: Validity
@@ -86,10 +97,26 @@ def rut_depth(x: jax.Array, wheel: Wheel, static: StaticState) -> jax.Array:
     return (wheel.r - static.delta_t) * x**4
 
 
+def _forces(g, soil, wheel, beta, options):
+    """(section forces, F_y, M_z): the seed model's, or the 3-D model's at slip angle β."""
+    if options.lateral == "none":
+        zero = jnp.zeros_like(g.z)
+        return section_forces(g, soil, wheel, options), zero, zero
+    lat = lateral_forces(g, soil, wheel, beta, options)
+    Fy, Mz = lat.Fy_shear, lat.Mz_shear
+    if options.bulldozing:
+        F_u, M_u = bulldozing_force(g, soil, wheel, slip_kinematics(g.slip, beta, options)[2], options)
+        Fy, Mz = Fy + F_u, Mz + M_u
+    return lat.sections, Fy, Mz
+
+
 def _dynamic_residual(x, args, options):
-    soil, wheel, load, static, slip = args
+    # The seed model's residual takes no slip angle (its graph stays the seed's).
+    soil, wheel, load, static, slip, *beta = args
     g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
-    return section_forces(g, soil, wheel, options).Fz - load.W
+    if options.lateral == "none":
+        return section_forces(g, soil, wheel, options).Fz - load.W
+    return lateral_forces(g, soil, wheel, beta[0], options).sections.Fz - load.W
 
 
 def solve_dynamic(
@@ -99,6 +126,8 @@ def solve_dynamic(
     static: StaticState,
     slip: jax.Array,
     options: ModelOptions = DEFAULT_OPTIONS,
+    *,
+    slip_angle: jax.Array = 0.0,
 ) -> Performance:
     """Dynamic sinkage, forces, torque and η of one lane at one scalar slip (Sec 4.1).
 
@@ -111,6 +140,11 @@ def solve_dynamic(
     :func:`jaxwheel.performance` and :func:`jaxwheel.sweep` are the validated, batched,
     jitted layer on top.
 
+    ``slip_angle`` β [rad] ∈ [−π/2, π/2] needs ``options.lateral`` other than "none"
+    (the seed model ignores it); out-of-range traced β is flagged
+    (``validity.slip_angle_in_range``). With ``options.slip_sinkage`` the dynamic solve
+    uses Ding et al.'s exponent n(s); ``static`` stays the solve at n.
+
     >>> import jaxwheel as jw
     >>> soil, wheels, load = jw.paper_case()
     >>> st = jw.solve_static(soil, wheels[2], load)
@@ -120,7 +154,9 @@ def solve_dynamic(
     """
     dtype = jnp.result_type(wheel.D)
     slip = jnp.asarray(slip, dtype)
-    args = (soil, wheel, load, static, slip)
+    beta = jnp.asarray(slip_angle, dtype)
+    soil = dynamic_soil(soil, slip, options)
+    args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
     x, found = first_root(
         _dynamic_residual,
         options,
@@ -131,7 +167,7 @@ def solve_dynamic(
         args,
     )
     g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
-    sec = section_forces(g, soil, wheel, options)
+    sec, Fy, Mz = _forces(g, soil, wheel, beta, options)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
     found = found & (jnp.abs(sec.Fz - load.W) <= balance_tol)
     R_w = flexing_resistance(wheel, static.theta_t, static.delta_t)
@@ -150,6 +186,7 @@ def solve_dynamic(
         slip_in_range=(slip >= -1.0) & (slip <= 1.0),
         braking=~driving,
         params_in_range=in_range(soil, wheel, load),
+        slip_angle_in_range=(beta >= -0.5 * jnp.pi) & (beta <= 0.5 * jnp.pi),
     )
     ok = static.feasible & found
     nan = jnp.asarray(jnp.nan, dtype)
@@ -169,6 +206,9 @@ def solve_dynamic(
         DP=m(DP),
         T=m(T),
         eta=jnp.where(ok & driving, eta_formula, nan),
+        slip_angle=beta,
+        Fy=m(Fy),
+        Mz=m(Mz),
         sections=jax.tree_util.tree_map(m, sec),
         static=static,
         validity=validity,

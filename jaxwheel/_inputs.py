@@ -12,6 +12,7 @@ themselves (optimisers, fits, benchmarks) share these steps:
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import jax
@@ -26,6 +27,8 @@ from ._wheel import Wheel
 
 #: Valid range of the slip ratio s (eq 9).
 SLIP_RANGE = (-1.0, 1.0)
+#: Valid range of the slip angle β [rad] of the 3-D model, closed: [−90°, 90°].
+SLIP_ANGLE_RANGE = (-math.pi / 2, math.pi / 2)
 
 
 def validate_inputs(soil: Soil, wheel: Wheel, load: Load, slip: ArrayLike | None = None) -> None:

@@ -6,6 +6,10 @@ import dataclasses
 
 TORQUE_OPTIONS = ("paper", "tread")
 BRAKING_OPTIONS = ("paper", "kinematic")
+LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
+#: Options of the 3-D model (slip angle, docs/model.md "The 3-D wheel"). At their
+#: defaults the model is the seed model; :meth:`ModelOptions.as_dict` omits them there.
+OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -23,6 +27,15 @@ class ModelOptions:
         scan_points: points of the coarse bracket scan before the refinement.
         refine_steps: Illinois (bracketed regula falsi) steps after the scan (fixed cost
             under vmap).
+        lateral: shear law of the 3-D wheel (docs/model.md, "The 3-D wheel"): ``"none"``
+            (the seed model: no lateral force, the slip angle must be 0); ``"ishigami"``
+            (Ishigami et al. 2007: longitudinal and lateral shear mobilised independently,
+            k_y = k); ``"isotropic"`` (one Janosi–Hanamoto law on the magnitude of the
+            shear-displacement vector, directed along it).
+        bulldozing: add Ishigami et al. 2007's side-wall (bulldozing) force from Hegedus'
+            bulldozing resistance to F_y and M_z (needs ``lateral`` other than "none").
+        slip_sinkage: Ding et al. 2011's slip-dependent sinkage exponent
+            n(s) = n + n_1 (√(s² + ε²) − ε) in the dynamic solve (ε = 0.01).
     """
 
     torque: str = "paper"
@@ -30,16 +43,35 @@ class ModelOptions:
     quad_order: int = 24
     scan_points: int = 32
     refine_steps: int = 12
+    lateral: str = "none"
+    bulldozing: bool = False
+    slip_sinkage: bool = False
 
     def __post_init__(self) -> None:
         if self.torque not in TORQUE_OPTIONS:
             raise ValueError(f"ModelOptions.torque = {self.torque!r}; valid: {TORQUE_OPTIONS}")
         if self.braking not in BRAKING_OPTIONS:
             raise ValueError(f"ModelOptions.braking = {self.braking!r}; valid: {BRAKING_OPTIONS}")
+        if self.lateral not in LATERAL_OPTIONS:
+            raise ValueError(f"ModelOptions.lateral = {self.lateral!r}; valid: {LATERAL_OPTIONS}")
+        for name in ("bulldozing", "slip_sinkage"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"ModelOptions.{name} = {getattr(self, name)!r}; valid: True, False")
+        if self.bulldozing and self.lateral == "none":
+            raise ValueError("ModelOptions.bulldozing = True needs lateral = 'ishigami' or 'isotropic'")
         for name, lo in (("quad_order", 2), ("scan_points", 4), ("refine_steps", 2)):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo or v > 4096:
                 raise ValueError(f"ModelOptions.{name} = {v!r} is outside the valid range [{lo}, 4096]")
+
+    def as_dict(self) -> dict:
+        """The options as a dict, without the 3-D options that are at their defaults (so
+        seed-model outputs keep the keys they always had)."""
+        out = dataclasses.asdict(self)
+        for f in dataclasses.fields(self):
+            if f.name in OPTIONS_3D and out[f.name] == f.default:
+                del out[f.name]
+        return out
 
 
 #: The default options (the paper's readings, the default solver sizes).

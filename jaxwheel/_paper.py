@@ -28,6 +28,7 @@ from ._load import Load, gravity_value
 from ._options import ModelOptions
 from ._presets import PAPER_PRESSURES, paper_soil, paper_wheel
 from ._profile import StressProfile, stress_profile
+from ._soil import SOIL_3D_FIELDS
 
 SCHEMA = "jaxwheel-sweep/1"
 #: Table 2's wheel load as a mass [kg]; W = mass × g.
@@ -282,7 +283,11 @@ def run_study(
         options=options,
         stress_slip=float(stress_slip),
         wheel_params={"D": float(w0.D), "b": float(w0.b), "h": float(w0.h), "k_e": float(w0.k_e)},
-        soil_params={f.name: float(getattr(soil, f.name)) for f in dataclasses.fields(soil)},
+        soil_params={
+            f.name: float(getattr(soil, f.name))
+            for f in dataclasses.fields(soil)
+            if f.name not in SOIL_3D_FIELDS
+        },
         timings=timings,
     )
 

@@ -97,6 +97,13 @@ PARAMETER_RANGES: tuple[ParameterRange, ...] = (
     _field("Soil", "a_1", lo=-1.0, hi=1.0),
     ParameterRange("Soil", "a_0 + |a_1|", lambda xp, s, w, l: xp.abs(s.a_1) + s.a_0, hi=1.0),
     ParameterRange("Soil", "a_0 - |a_1|", lambda xp, s, w, l: s.a_0 - xp.abs(s.a_1), lo=0.0),
+    # 3-D model (docs/model.md, "The 3-D wheel"): n(s) = n + n_1 (√(s² + ε²) − ε) lies
+    # between n and n + n_1 for |s| ≤ 1, so both ends must keep n in (0, 3).
+    _field("Soil", "n_1"),
+    ParameterRange(
+        "Soil", "n + n_1", lambda xp, s, w, l: s.n + s.n_1, lo=0.0, hi=3.0, lo_open=True, hi_open=True
+    ),
+    _field("Soil", "gamma", lo=0.0, unit="N/m^3"),
     _field("Wheel", "D", lo=0.0, lo_open=True, unit="m"),
     _field("Wheel", "b", lo=0.0, lo_open=True, unit="m"),
     _field("Wheel", "P_w", lo=0.0, lo_open=True, unit="Pa", flexible_only=True),

@@ -62,6 +62,11 @@ _ALL = (
         "a soil, wheel or load parameter is outside its valid range (traced input)",
     ),
     Reason(
+        "slip_angle_out_of_range",
+        "slip angle outside [-90, 90] deg",
+        "slip angle outside [-pi/2, pi/2] rad (traced input)",
+    ),
+    Reason(
         "braking",
         "braking: eta not applicable",
         "braking slip: tractive efficiency not applicable",
@@ -104,6 +109,8 @@ def reason_codes(flags: Mapping[str, bool]) -> list[str]:
         out.append("slip_out_of_range")
     if not flags.get("params_in_range", True):
         out.append("params_out_of_range")
+    if not flags.get("slip_angle_in_range", True):
+        out.append("slip_angle_out_of_range")
     if flags["braking"]:
         out.append("braking")
     return out

@@ -11,6 +11,9 @@ from jax.typing import ArrayLike
 from ._pytree import pytree_dataclass
 from ._ranges import check_eager
 
+#: Soil fields of the 3-D model (docs/model.md, "The 3-D wheel"), default 0.
+SOIL_3D_FIELDS: tuple[str, ...] = ("n_1", "gamma")
+
 
 @pytree_dataclass
 class Soil:
@@ -29,6 +32,13 @@ class Soil:
         lam: rebound ratio λ [-] of the rear exit angle, 0 ≤ λ ≤ 1 (eq 7).
         a_0: stress-peak parameter a_0 [-] (eq 8; Wong & Reece 1967).
         a_1: stress-peak slip coefficient a_1 [-] (eq 8).
+        n_1: slip-sinkage coefficient n_1 [-] of Ding et al. 2011, n(s) = n + n_1|s|
+            (used only with ``ModelOptions(slip_sinkage=True)``; default 0).
+        gamma: soil unit weight γ = ρ g [N/m³] of the bulldozing resistance (Hegedus;
+            used only with ``ModelOptions(bulldozing=True)``; default 0).
+
+    The last two are the 3-D model's (:data:`SOIL_3D_FIELDS`); at their default 0 the
+    soil is the seed model's.
 
     >>> import math
     >>> soil = Soil(c=800.0, phi=math.radians(37.2), k_c=1.37e3, k_phi=8.14e5, n=1.0,
@@ -46,6 +56,8 @@ class Soil:
     lam: ArrayLike
     a_0: ArrayLike
     a_1: ArrayLike
+    n_1: ArrayLike = 0.0
+    gamma: ArrayLike = 0.0
 
     def __post_init__(self) -> None:
         # Field by field: concrete fields are checked even when others are traced.

@@ -36,6 +36,8 @@ class Validity:
         params_in_range: every soil, wheel and load field lies in its valid range. Concrete
             input out of range raises eagerly; this flag catches traced input (inside
             jit/vmap/grad), whose numbers are then computed but not valid.
+        slip_angle_in_range: −π/2 ≤ β ≤ π/2 (the 3-D model; concrete β out of range raises
+            eagerly, this flag catches traced β).
     """
 
     static_feasible: jax.Array
@@ -46,6 +48,7 @@ class Validity:
     slip_in_range: jax.Array
     braking: jax.Array
     params_in_range: jax.Array = True
+    slip_angle_in_range: jax.Array = True
 
     @property
     def valid(self) -> jax.Array:
@@ -57,6 +60,7 @@ class Validity:
             & ~self.eta_exceeds_one
             & self.slip_in_range
             & self.params_in_range
+            & self.slip_angle_in_range
         )
 
     def reasons(self) -> list[str]:
@@ -90,4 +94,5 @@ class Validity:
             slip_in_range=jnp.all(self.slip_in_range),
             braking=jnp.any(self.braking),
             params_in_range=jnp.all(self.params_in_range),
+            slip_angle_in_range=jnp.all(self.slip_angle_in_range),
         )

@@ -13,6 +13,9 @@ drawbar pull, driving torque and sinkage. One row per steady-state run:
   measurements, any subset (at least one column). Sinkage is the axle's descent from
   where the unloaded wheel touches the surface: the sinkage z of the undeformed wheel
   circle (not the rut depth z − δ_t of a flexible wheel).
+- 3-D columns: ``slip_angle_deg`` (slip angle β [deg] ∈ [−90, 90], default 0; stored
+  in radians) and ``lateral_N`` (the soil's lateral force on the wheel [N], positive for
+  positive β, with ``sigma_lateral_N``).
 - ``sigma_drawbar_N``, ``sigma_torque_Nm``, ``sigma_sinkage_m`` (or ``sigma_sinkage_mm``):
   optional standard deviations of the measurements, > 0. A quantity has σ on every
   measured row or on none (then the fit estimates it from its residuals).
@@ -35,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 #: The measured quantities, in the order used everywhere (residuals, JSON, plots).
-QUANTITIES: tuple[str, ...] = ("drawbar_N", "torque_Nm", "sinkage_m")
+QUANTITIES: tuple[str, ...] = ("drawbar_N", "torque_Nm", "sinkage_m", "lateral_N")
 
 #: Column names accepted in a CSV header, with the factor to SI.
 _COLUMNS: dict[str, tuple[str, float]] = {
@@ -45,6 +48,9 @@ _COLUMNS: dict[str, tuple[str, float]] = {
     "torque_Nm": ("torque_Nm", 1.0),
     "sinkage_m": ("sinkage_m", 1.0),
     "sinkage_mm": ("sinkage_m", 1e-3),
+    "slip_angle_deg": ("slip_angle", math.pi / 180),
+    "lateral_N": ("lateral_N", 1.0),
+    "sigma_lateral_N": ("sigma_lateral_N", 1.0),
     "sigma_drawbar_N": ("sigma_drawbar_N", 1.0),
     "sigma_torque_Nm": ("sigma_torque_Nm", 1.0),
     "sigma_sinkage_m": ("sigma_sinkage_m", 1.0),
@@ -78,6 +84,7 @@ class WheelData:
     values: Mapping[str, np.ndarray]
     sigma: Mapping[str, np.ndarray]
     source: str = "<memory>"
+    slip_angle: np.ndarray | None = None  # β per row [rad]; None = 0 on every row
 
     @property
     def n_rows(self) -> int:
@@ -104,6 +111,9 @@ class WheelData:
         sigma_torque_Nm: ArrayLike | None = None,
         sigma_sinkage_m: ArrayLike | None = None,
         source: str = "<memory>",
+        lateral_N: ArrayLike | None = None,
+        sigma_lateral_N: ArrayLike | None = None,
+        slip_angle: ArrayLike | None = None,
     ) -> WheelData:
         """Data already in memory (SI units; NaN = missing measurement).
 
@@ -140,11 +150,13 @@ class WheelData:
             drawbar_N=drawbar_N,
             torque_Nm=torque_Nm,
             sinkage_m=sinkage_m,
+            lateral_N=lateral_N,
         )
         sig = dict(
             drawbar_N=sigma_drawbar_N,
             torque_Nm=sigma_torque_Nm,
             sinkage_m=sigma_sinkage_m,
+            lateral_N=sigma_lateral_N,
         )
         load = rows("load_N", load_N)
         for name, a in (("slip", slip), ("load_N", load)):
@@ -154,6 +166,11 @@ class WheelData:
             raise bad_row("slip", slip, (slip < -1.0) | (slip > 1.0), "is outside the valid range [-1, 1]")
         if np.any(load <= 0.0):
             raise bad_row("load_N", load, load <= 0.0, "is outside the valid range (0, inf) N")
+        if slip_angle is not None:
+            slip_angle = rows("slip_angle", slip_angle)
+            bad = ~np.isfinite(slip_angle) | (np.abs(slip_angle) > math.pi / 2)
+            if np.any(bad):
+                raise bad_row("slip_angle", slip_angle, bad, "rad is outside the valid range [-pi/2, pi/2]")
         values, sigma = {}, {}
         for q in QUANTITIES:
             if given[q] is None:
@@ -183,7 +200,7 @@ class WheelData:
             raise ValueError(
                 "WheelData: no measurement: give at least one of drawbar_N, torque_Nm, sinkage_m"
             )
-        return cls(slip=slip, load_N=load, values=values, sigma=sigma, source=source)
+        return cls(slip=slip, load_N=load, values=values, sigma=sigma, source=source, slip_angle=slip_angle)
 
     def select(self, mask: ArrayLike) -> WheelData:
         """The rows where ``mask`` is true (a boolean array over rows)."""
@@ -194,6 +211,7 @@ class WheelData:
             load_N=self.load_N[m],
             values={q: v[m] for q, v in self.values.items()},
             sigma={q: v[m] for q, v in self.sigma.items()},
+            slip_angle=None if self.slip_angle is None else self.slip_angle[m],
         )
 
 
@@ -344,6 +362,7 @@ def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
         **{q: arrays[q] for q in measured},
         **{_sigma_name(q): arrays[_sigma_name(q)] for q in measured if _sigma_name(q) in arrays},
         source=path_s,
+        slip_angle=arrays.get("slip_angle"),
     )
 
 
@@ -357,11 +376,14 @@ def write_csv(data: WheelData, path: str | os.PathLike, *, comments: Sequence[st
     """
     names = [
         "slip",
+        *(("slip_angle_deg",) if data.slip_angle is not None else ()),
         "load_N",
         *data.quantities,
         *(_sigma_name(q) for q in data.quantities if q in data.sigma),
     ]
     columns = {"slip": data.slip, "load_N": data.load_N}
+    if data.slip_angle is not None:
+        columns["slip_angle_deg"] = np.rad2deg(data.slip_angle)
     columns.update(data.values)
     columns.update({_sigma_name(q): s for q, s in data.sigma.items()})
     with open(os.fspath(path), "w", newline="", encoding="utf-8") as fh:

@@ -237,7 +237,7 @@ class FitResult:
             "non_identifiable": list(self.non_identifiable),
             "warnings": list(self.warnings),
             "message": self.message,
-            "model_options": dataclasses.asdict(self.model_options),
+            "model_options": self.model_options.as_dict(),
             "units": {k: PARAM_UNITS[k] for k in self.params},
         }
 

@@ -1,0 +1,236 @@
+"""The 3-D wheel (slip angle β): lateral shear, bulldozing, slip-sinkage (issue 12).
+
+The reference integrals below are written from docs/model.md ("The 3-D wheel") with
+plain math and scipy.integrate.quad, without calling the library's stress functions.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy import integrate
+
+import jaxwheel as jw
+
+SOIL, WHEELS, LOAD = jw.paper_case()
+FLEX = WHEELS[2]  # P_w = 5000 Pa
+RIGID = jw.Wheel.rigid_wheel(FLEX.D, FLEX.b)
+GAMMA = 1.33e3 * 9.81
+SOIL3 = SOIL.replace(n_1=0.3, gamma=GAMMA)
+OPTS = {
+    lat: jw.ModelOptions(lateral=lat, bulldozing=True, slip_sinkage=True, braking="kinematic")
+    for lat in ("ishigami", "isotropic")
+}
+
+
+# ----------------------------------------------------------------------------------
+# An independent reference of the stress field and its integrals.
+
+
+def _reference(z, soil, wheel, static, s, beta, lateral, braking):
+    r, b = float(wheel.D) / 2, float(wheel.b)
+    c, phi, kc, kphi, n, k, lam = (float(getattr(soil, f)) for f in ("c", "phi", "k_c", "k_phi", "n", "k", "lam"))
+    a0, a1 = float(soil.a_0), float(soil.a_1)
+    dt, tt, lt = float(static.delta_t), float(static.theta_t), float(static.l_t)
+    tf = math.acos(1 - z / r)
+    tr = -math.acos(1 - lam * z / r)
+    tm = (a0 + a1 * s) * tf
+    sm = r**n * (kc / b + kphi)
+    L = min(lt, b) if lt > 0 else 1.0
+    sig_t = (kc / L + kphi) * (z - dt) ** n if lt > 0 else 0.0
+    tm_c = min(max(tm, tt), tf)
+    t_rear = min(tr, -tt)
+
+    def sigma(t):
+        if -tt <= t < tt:
+            return sig_t
+        if t >= tm_c:
+            return sm * max(math.cos(t) - math.cos(tf), 0.0) ** n
+        eq = tf - (t - tr) * (tf - tm) / (tm - tr)
+        return sm * max(math.cos(eq) - math.cos(tf), 0.0) ** n
+
+    if braking == "kinematic" and s < 0:
+        a, cx, cy = 1 + s, math.cos(beta), math.sin(beta)
+    else:
+        a, cx, cy = 1.0, (1 - s) * math.cos(beta), (1 - s) * math.sin(beta)
+
+    def disp(t):
+        if -tt <= t < tt:
+            jx0, jy0 = disp(tt)
+            d = r * math.sin(tt) - (r - dt) * math.tan(t)
+            return jx0 + (a - cx) * d, jy0 + cy * d
+        return r * (a * (tf - t) - cx * (math.sin(tf) - math.sin(t))), r * cy * (tf - t)
+
+    def taus(t):
+        sg = sigma(t)
+        tmax = c + sg * math.tan(phi)
+        jx, jy = disp(t)
+        if lateral == "isotropic":
+            jn = math.hypot(jx, jy)
+            f = (1 - math.exp(-jn / k)) / jn if jn > 0 else 1 / k
+            return sg, tmax * f * jx, tmax * f * jy
+        m = lambda j: math.copysign(1 - math.exp(-abs(j) / k), j)  # noqa: E731
+        return sg, tmax * m(jx), tmax * m(jy)
+
+    def q(f, lo, hi):
+        return integrate.quad(f, lo, hi, epsabs=1e-12, epsrel=1e-11, limit=400)[0] if hi > lo else 0.0
+
+    arcs = [(t_rear, -tt), (tt, tm_c), (tm_c, tf)]
+    front = arcs[1:]
+    out = {}
+    out["Fz"] = sum(r * b * q(lambda t: taus(t)[1] * math.sin(t) + taus(t)[0] * math.cos(t), *p) for p in arcs)
+    out["Fz"] += sig_t * b * lt
+    flat_x = q(lambda t: taus(t)[1] / math.cos(t) ** 2, -tt, tt)
+    out["H"] = sum(r * b * q(lambda t: taus(t)[1] * math.cos(t), *p) for p in arcs) + (r - dt) * b * flat_x
+    out["H"] -= r * b * q(lambda t: taus(t)[0] * math.sin(t), *arcs[0])
+    out["R_c"] = sum(r * b * q(lambda t: taus(t)[0] * math.sin(t), *p) for p in front)
+    out["Fy"] = sum(r * b * q(lambda t: taus(t)[2], *p) for p in arcs)
+    out["Fy"] += (r - dt) * b * q(lambda t: taus(t)[2] / math.cos(t) ** 2, -tt, tt)
+    out["Mz"] = sum(r * r * b * q(lambda t: taus(t)[2] * math.sin(t), *p) for p in arcs)
+    out["Mz"] += (r - dt) ** 2 * b * q(lambda t: taus(t)[2] * math.tan(t) / math.cos(t) ** 2, -tt, tt)
+    # Bulldozing (Hegedus via Ishigami), mobilised by j_y of the rim.
+    xc = math.pi / 4 - phi / 2
+    d1 = 1 / math.tan(xc) + math.tan(xc + phi)
+    d2 = 1 / math.tan(xc) + math.tan(phi) / math.tan(xc) ** 2
+    gam = float(soil.gamma)
+
+    def bull(t):
+        h = r * (math.cos(t) - math.cos(tf))
+        jy = r * cy * (tf - t)
+        return d1 * (c * h + d2 * gam * h * h / 2) * (r - h * math.cos(t)) * math.copysign(1 - math.exp(-abs(jy) / k), jy)
+
+    out["F_u"] = q(bull, t_rear, tf)
+    out["M_u"] = q(lambda t: bull(t) * r * math.sin(t), t_rear, tf)
+    return out
+
+
+@functools.cache
+def _library_forces(lateral, braking, rigid):
+    opts = jw.ModelOptions(lateral=lateral, braking=braking, quad_order=64)
+
+    @jax.jit
+    def f(z_flat, soil, wheel, static, s, beta):
+        g = jw.contact_geometry(z_flat, soil, wheel, static, s)
+        lat = jw.lateral_forces(g, soil, wheel, beta, opts)
+        cy = jnp.where((s < 0) & (braking == "kinematic"), jnp.sin(beta), (1 - s) * jnp.sin(beta))
+        F_u, M_u = jw.bulldozing_force(g, soil, wheel, cy, opts)
+        sec = lat.sections
+        return dict(Fz=sec.Fz, H=sec.H, R_c=sec.R_c, Fy=lat.Fy_shear, Mz=lat.Mz_shear, F_u=F_u, M_u=M_u)
+
+    return f
+
+
+@pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
+@pytest.mark.parametrize(
+    ("rigid", "s", "beta_deg", "braking"),
+    [(False, 0.3, 20.0, "paper"), (True, 0.6, 75.0, "paper"), (True, -0.5, -40.0, "kinematic"), (False, 0.1, 90.0, "paper")],
+)
+def test_forces_match_adaptive_quadrature(lateral, rigid, s, beta_deg, braking):
+    wheel = RIGID if rigid else FLEX
+    st = jw.solve_static(SOIL3, wheel, LOAD)
+    z_flat = 0.6 * float(wheel.D) / 2 * 0.1  # a fixed rut depth (6 % of r)
+    beta = math.radians(beta_deg)
+    got = _library_forces(lateral, braking, rigid)(z_flat, SOIL3, wheel, st, s, beta)
+    ref = _reference(float(st.delta_t) + z_flat, SOIL3, wheel, st, s, beta, lateral, braking)
+    for key, want in ref.items():
+        assert abs(float(got[key]) - want) <= 1e-8 * max(1.0, abs(want)), (key, float(got[key]), want)
+
+
+# ----------------------------------------------------------------------------------
+# The solve: seed model at β = 0, symmetry, gradients, flags.
+
+
+def test_beta_zero_is_the_seed_model():
+    slips = np.array([-0.8, -0.2, 0.0, 0.3, 0.9])
+    for wheel in (FLEX, RIGID):
+        for braking in ("paper", "kinematic"):
+            ref = jw.sweep(SOIL, wheel, LOAD, slips, jw.ModelOptions(braking=braking))
+            for lat in ("ishigami", "isotropic"):
+                opts = jw.ModelOptions(lateral=lat, bulldozing=True, slip_sinkage=True, braking=braking)
+                got = jw.sweep(SOIL, wheel, LOAD, slips, opts, slip_angle=0.0)
+                for name in ("z", "DP", "H", "R", "T", "Fz"):
+                    np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-12, atol=1e-14)
+                np.testing.assert_array_equal(got.Fy, 0.0)
+                np.testing.assert_array_equal(got.Mz, 0.0)
+    # The seed path itself reports F_y = M_z = 0.
+    np.testing.assert_array_equal(jw.performance(SOIL, FLEX, LOAD, 0.3).Fy, 0.0)
+
+
+@functools.cache
+def _solve(lateral):
+    opts = OPTS[lateral]
+
+    def f(soil, beta, s):
+        wheel = FLEX
+        st = jw.solve_static(soil, wheel, LOAD, opts)
+        p = jw.solve_dynamic(soil, wheel, LOAD, st, s, opts, slip_angle=beta)
+        return jnp.stack([p.z, p.DP, p.Fy, p.Mz, p.T])
+
+    return jax.jit(f), jax.jit(jax.jacrev(f, argnums=(0, 1)))
+
+
+@pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
+def test_odd_and_even_in_beta(lateral):
+    f, _ = _solve(lateral)
+    for beta in (0.2, 1.0, math.pi / 2):
+        for s in (-0.6, 0.4):
+            plus, minus = np.asarray(f(SOIL3, beta, s)), np.asarray(f(SOIL3, -beta, s))
+            np.testing.assert_allclose(minus[[0, 1, 4]], plus[[0, 1, 4]], rtol=1e-12)
+            np.testing.assert_allclose(minus[[2, 3]], -plus[[2, 3]], rtol=1e-12)
+            assert np.all(np.isfinite(plus)) and plus[2] > 0
+
+
+@pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
+@pytest.mark.parametrize(("beta", "s"), [(0.0, 0.3), (0.7, -0.4), (math.pi / 2 - 1e-3, 0.5), (0.3, 0.0)])
+def test_gradients_match_finite_differences(lateral, beta, s):
+    f, jac = _solve(lateral)
+    j_soil, j_beta = jac(SOIL3, beta, s)
+    h = 1e-6
+    fd = (np.asarray(f(SOIL3, beta + h, s)) - np.asarray(f(SOIL3, beta - h, s))) / (2 * h)
+    np.testing.assert_allclose(np.asarray(j_beta), fd, rtol=2e-5, atol=1e-6 * np.abs(fd).max())
+    for name in ("c", "phi", "k_phi", "n", "k", "a_0", "n_1", "gamma"):
+        x = float(getattr(SOIL3, name))
+        dx = h * max(abs(x), 1e-3)
+        up = np.asarray(f(SOIL3.replace(**{name: x + dx}), beta, s))
+        dn = np.asarray(f(SOIL3.replace(**{name: x - dx}), beta, s))
+        fd = (up - dn) / (2 * dx)
+        got = np.asarray(getattr(j_soil, name))
+        np.testing.assert_allclose(got, fd, rtol=2e-5, atol=1e-6 * max(np.abs(fd).max(), 1e-12), err_msg=name)
+
+
+def test_slip_angle_range_is_checked_eagerly_and_flagged_traced():
+    opts = jw.ModelOptions(lateral="ishigami")
+    with pytest.raises(ValueError, match=r"slip_angle = 1\.6.* rad is outside the valid range \[-1\.5708, 1\.5708\]"):
+        jw.performance(SOIL, FLEX, LOAD, 0.3, opts, slip_angle=1.6)
+    with pytest.raises(ValueError, match="lateral"):
+        jw.performance(SOIL, FLEX, LOAD, 0.3, slip_angle=0.2)
+    ok = jw.performance(SOIL, FLEX, LOAD, 0.3, opts, slip_angle=math.pi / 2)
+    assert bool(ok.valid)
+    st = jw.solve_static(SOIL, FLEX, LOAD)
+    flag = jax.jit(lambda b: jw.solve_dynamic(SOIL, FLEX, LOAD, st, 0.3, opts, slip_angle=b).validity)(2.0)
+    assert not bool(flag.slip_angle_in_range) and not bool(flag.valid)
+    assert "slip_angle_out_of_range" in flag.codes()
+
+
+def test_float32_follows_input():
+    f32 = lambda t: jax.tree_util.tree_map(lambda x: np.float32(x), t)  # noqa: E731
+    p = jw.performance(f32(SOIL3), f32(FLEX), f32(LOAD), np.float32(0.3), OPTS["ishigami"], slip_angle=0.5)
+    assert p.Fy.dtype == np.float32 and p.z.dtype == np.float32
+    ref = jw.performance(SOIL3, FLEX, LOAD, 0.3, OPTS["ishigami"], slip_angle=0.5)
+    np.testing.assert_allclose(float(p.Fy), float(ref.Fy), rtol=1e-3)
+
+
+def test_slip_sinkage_raises_sinkage_and_is_off_at_n1_zero():
+    opts_on = jw.ModelOptions(slip_sinkage=True)
+    slips = np.array([0.0, 0.5])
+    base = jw.sweep(SOIL, FLEX, LOAD, slips)
+    np.testing.assert_array_equal(jw.sweep(SOIL, FLEX, LOAD, slips, opts_on).z, base.z)
+    deeper = jw.sweep(SOIL.replace(n_1=0.3), FLEX, LOAD, slips, opts_on)
+    assert float(deeper.z[0]) == float(base.z[0]) and float(deeper.z[1]) > float(base.z[1])
+    g = jax.grad(lambda s: jw.sinkage_exponent(SOIL3, s))(0.0)
+    assert float(g) == 0.0  # smooth through s = 0
