@@ -23,6 +23,8 @@ from ._objectives import ObjectiveEval as ObjectiveEval
 from ._objectives import eta_at_drawbar as eta_at_drawbar
 from ._objectives import eta_at_slip as eta_at_slip
 from ._objectives import mean_eta_over_band as mean_eta_over_band
+from ._predict import Prediction as Prediction
+from ._predict import predict as predict
 from ._pressure import OptimumResult as OptimumResult
 from ._pressure import objective_curve as objective_curve
 from ._pressure import optimal_design as optimal_design

@@ -34,7 +34,9 @@ OPTS = {
 
 def _reference(z, soil, wheel, static, s, beta, lateral, braking):
     r, b = float(wheel.D) / 2, float(wheel.b)
-    c, phi, kc, kphi, n, k, lam = (float(getattr(soil, f)) for f in ("c", "phi", "k_c", "k_phi", "n", "k", "lam"))
+    c, phi, kc, kphi, n, k, lam = (
+        float(getattr(soil, f)) for f in ("c", "phi", "k_c", "k_phi", "n", "k", "lam")
+    )
     a0, a1 = float(soil.a_0), float(soil.a_1)
     dt, tt, lt = float(static.delta_t), float(static.theta_t), float(static.l_t)
     tf = math.acos(1 - z / r)
@@ -83,7 +85,9 @@ def _reference(z, soil, wheel, static, s, beta, lateral, braking):
     arcs = [(t_rear, -tt), (tt, tm_c), (tm_c, tf)]
     front = arcs[1:]
     out = {}
-    out["Fz"] = sum(r * b * q(lambda t: taus(t)[1] * math.sin(t) + taus(t)[0] * math.cos(t), *p) for p in arcs)
+    out["Fz"] = sum(
+        r * b * q(lambda t: taus(t)[1] * math.sin(t) + taus(t)[0] * math.cos(t), *p) for p in arcs
+    )
     out["Fz"] += sig_t * b * lt
     flat_x = q(lambda t: taus(t)[1] / math.cos(t) ** 2, -tt, tt)
     out["H"] = sum(r * b * q(lambda t: taus(t)[1] * math.cos(t), *p) for p in arcs) + (r - dt) * b * flat_x
@@ -102,7 +106,12 @@ def _reference(z, soil, wheel, static, s, beta, lateral, braking):
     def bull(t):
         h = r * (math.cos(t) - math.cos(tf))
         jy = r * cy * (tf - t)
-        return d1 * (c * h + d2 * gam * h * h / 2) * (r - h * math.cos(t)) * math.copysign(1 - math.exp(-abs(jy) / k), jy)
+        return (
+            d1
+            * (c * h + d2 * gam * h * h / 2)
+            * (r - h * math.cos(t))
+            * math.copysign(1 - math.exp(-abs(jy) / k), jy)
+        )
 
     out["F_u"] = q(bull, t_rear, tf)
     out["M_u"] = q(lambda t: bull(t) * r * math.sin(t), t_rear, tf)
@@ -128,7 +137,12 @@ def _library_forces(lateral, braking, rigid):
 @pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
 @pytest.mark.parametrize(
     ("rigid", "s", "beta_deg", "braking"),
-    [(False, 0.3, 20.0, "paper"), (True, 0.6, 75.0, "paper"), (True, -0.5, -40.0, "kinematic"), (False, 0.1, 90.0, "paper")],
+    [
+        (False, 0.3, 20.0, "paper"),
+        (True, 0.6, 75.0, "paper"),
+        (True, -0.5, -40.0, "kinematic"),
+        (False, 0.1, 90.0, "paper"),
+    ],
 )
 def test_forces_match_adaptive_quadrature(lateral, rigid, s, beta_deg, braking):
     wheel = RIGID if rigid else FLEX
@@ -205,7 +219,9 @@ def test_gradients_match_finite_differences(lateral, beta, s):
 
 def test_slip_angle_range_is_checked_eagerly_and_flagged_traced():
     opts = jw.ModelOptions(lateral="ishigami")
-    with pytest.raises(ValueError, match=r"slip_angle = 1\.6.* rad is outside the valid range \[-1\.5708, 1\.5708\]"):
+    with pytest.raises(
+        ValueError, match=r"slip_angle = 1\.6.* rad is outside the valid range \[-1\.5708, 1\.5708\]"
+    ):
         jw.performance(SOIL, FLEX, LOAD, 0.3, opts, slip_angle=1.6)
     with pytest.raises(ValueError, match="lateral"):
         jw.performance(SOIL, FLEX, LOAD, 0.3, slip_angle=0.2)

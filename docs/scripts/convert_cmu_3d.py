@@ -5,7 +5,8 @@
 Reads ``pavlov_{smooth,grouser}_wheel_steady_state.csv`` (default SRC_DIR:
 ../shared/data/cmu_3d_terramechanics, see its README for provenance and the axis
 mapping) and writes ``data/cmu_{smooth,grouser}_wheel_3d.csv`` with the columns
-slip, slip_angle_deg (the nominal yaw, beta_set_deg: the measured mean is within 0.4° of it and reaches 90.07°, past the model range), load_N (load_Fz_N),
+slip, slip_angle_deg (the nominal yaw, beta_set_deg: the measured mean is within
+0.4° of it and reaches 90.07°, past the model range), load_N (load_Fz_N),
 drawbar_N (drawbar_Fx_N), lateral_N (lateral_Fy_N, the soil's lateral force on the
 wheel, positive for positive β), sinkage_m (sinkage_mm / 1000). No value is changed
 beyond the unit of sinkage; rows are sorted by nominal β, trial, slip.
@@ -47,7 +48,9 @@ def main() -> None:
     if not src.exists():
         src = Path("/work/shared/data/cmu_3d_terramechanics")
     for wheel in ("smooth", "grouser"):
-        n = convert(src / f"pavlov_{wheel}_wheel_steady_state.csv", ROOT / "data" / f"cmu_{wheel}_wheel_3d.csv")
+        n = convert(
+            src / f"pavlov_{wheel}_wheel_steady_state.csv", ROOT / "data" / f"cmu_{wheel}_wheel_3d.csv"
+        )
         print(f"data/cmu_{wheel}_wheel_3d.csv: {n} rows")
 
 
