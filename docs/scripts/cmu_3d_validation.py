@@ -194,7 +194,8 @@ def main() -> None:
         print(f"\n{name} wheel (D = {D} m): fit cost {cost:.4f}, {time.perf_counter() - t0:.0f} s")
         print("  fitted:", ", ".join(f"{k}={v:.4g}" for k, v in params.items()))
         print(
-            f"  invalid rows: fit {int((~fit_pred.valid).sum())}/{train.n_rows}, held out {int((~pred.valid).sum())}/{test.n_rows}"
+            f"  invalid rows: fit {int((~fit_pred.valid).sum())}/{train.n_rows}, "
+            f"held out {int((~pred.valid).sum())}/{test.n_rows}"
         )
         head = f"  {'quantity':<11}{'fit RMS':>10}{'held-out RMS':>14}{'baseline held-out':>19}"
         print(head)
