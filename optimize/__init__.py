@@ -24,6 +24,8 @@ from ._objectives import ObjectiveEval as ObjectiveEval
 from ._objectives import eta_at_drawbar as eta_at_drawbar
 from ._objectives import eta_at_slip as eta_at_slip
 from ._objectives import mean_eta_over_band as mean_eta_over_band
+from ._predict import Prediction as Prediction
+from ._predict import predict as predict
 from ._result import OptimumResult as OptimumResult
 from ._search1d import objective_curve as objective_curve
 from ._search1d import optimal_pressure as optimal_pressure

@@ -31,7 +31,7 @@ import numpy as np
 
 import jaxwheel as jw
 
-from ._data import QUANTITIES, WheelData, as_list, concat_data
+from ._data import FIT_QUANTITIES, WheelData, as_list, concat_data
 from ._fit_problem import Problem, build_problem
 from ._fit_result import FitResult
 from ._identifiability import IdentifiabilityWarning, identifiability
@@ -215,7 +215,7 @@ def _edge_notes(prob: Problem, u_best, vec) -> list[str]:
 
 def _residual_summary(d: WheelData, y_model, sigma_q):
     """Model, residuals and RMS per quantity, and the σ used per quantity."""
-    model = {q: y_model[:, QUANTITIES.index(q)].copy() for q in d.quantities}
+    model = {q: y_model[:, FIT_QUANTITIES.index(q)].copy() for q in d.quantities}
     residuals = {q: model[q] - d.values[q] for q in d.quantities}
     rms = {}
     for q in d.quantities:
@@ -223,7 +223,7 @@ def _residual_summary(d: WheelData, y_model, sigma_q):
         if res.size:
             rms[q] = float(np.sqrt(np.mean(res**2)))
     sigma_out = {
-        q: (sigma_q[QUANTITIES.index(q)] if QUANTITIES.index(q) in sigma_q else None)
+        q: (sigma_q[FIT_QUANTITIES.index(q)] if FIT_QUANTITIES.index(q) in sigma_q else None)
         for q in d.quantities
         if q in rms
     }
@@ -265,6 +265,18 @@ def _result(prob, d, final, agree, n_runs, sigma_q, estimated, options, model_op
         data=d,
         model_options=model_options,
     )
+
+
+def _check_planar(d: WheelData) -> None:
+    """fit_soil fits the slip-angle-0 model: say so for 3-D rows instead of failing later."""
+    extra = [q for q in d.quantities if q not in FIT_QUANTITIES]
+    angled = d.slip_angle is not None and bool(np.any(np.asarray(d.slip_angle) != 0))
+    if extra or angled:
+        what = f"measures {extra}" if extra else "has rows at slip angle != 0"
+        raise ValueError(
+            f"fit_soil: {d.source} {what}; fit_soil fits {list(FIT_QUANTITIES)} at slip angle 0 "
+            "(select those rows and columns, or see docs/scripts/cmu_3d_validation.py for the 3-D fit)"
+        )
 
 
 def fit_soil(
@@ -326,6 +338,7 @@ def fit_soil(
         w.validate()
     soil_guess.validate()
     d = concat_data(datas)
+    _check_planar(d)
     base = np.asarray([float(np.asarray(getattr(soil_guess, nm))) for nm in PARAM_NAMES])
     counts = [x.n_rows for x in datas]
     prob, estimated, scale_q = build_problem(d, wheels, counts, names, base, model_options)
