@@ -45,6 +45,10 @@ def shear_mobilisation(j: ArrayLike, k: ArrayLike) -> jax.Array:
     (exp of a large positive number) where it is not selected.
     """
     j = jnp.asarray(j)
-    j_pos = jnp.maximum(j, 0.0)
-    j_neg = jnp.minimum(j, 0.0)
-    return jnp.where(j >= 0, -jnp.expm1(-j_pos / k), jnp.expm1(j_neg / k))
+    # where, not maximum/minimum: JAX splits the derivative of max(j, 0) at j = 0 into
+    # halves, which would halve the slope 1/k exactly where a slip angle β = 0 puts every
+    # lateral displacement (d F_y / d β at β = 0 came out half the finite difference).
+    positive = j >= 0
+    j_pos = jnp.where(positive, j, 0.0)
+    j_neg = jnp.where(positive, 0.0, j)
+    return jnp.where(positive, -jnp.expm1(-j_pos / k), jnp.expm1(j_neg / k))
