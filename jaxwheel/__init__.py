@@ -14,6 +14,8 @@ from ._forces import SectionForces as SectionForces
 from ._load import GRAVITY as GRAVITY
 from ._load import Load as Load
 from ._load import gravity_value as gravity_value
+from ._options import BRAKING_OPTIONS as BRAKING_OPTIONS
+from ._options import TORQUE_OPTIONS as TORQUE_OPTIONS
 from ._options import ModelOptions as ModelOptions
 from ._performance import Performance as Performance
 from ._presets import PAPER_PRESSURES as PAPER_PRESSURES

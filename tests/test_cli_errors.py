@@ -2,15 +2,14 @@
 traceback; ``--help`` works for ``jaxwheel`` and every registered sub-command and
 explains units.
 
-The sub-commands are discovered from :func:`jaxwheel.cli.build_parser`, so these tests
-cover whatever is registered (``paper``, ``optimize-pressure``, ``fit`` as they land).
+The sub-commands are those :func:`jaxwheel.cli.build_parser` registers from
+:data:`jaxwheel.cli.COMMANDS`, so these tests cover every one of them.
 """
 
 from __future__ import annotations
 
 import argparse
 import re
-import sys
 import types
 
 import pytest
@@ -76,13 +75,14 @@ def test_unknown_command(capsys):
 
 
 def test_registered_commands_are_the_known_modules():
-    """Every registered sub-command comes from a module listed in COMMAND_MODULES."""
+    """Every registered sub-command comes from a module listed in COMMANDS, one each."""
+    assert set(SUBCOMMANDS) == {"paper", "optimize-pressure", "fit"}
+    modules = {m.__name__ for m in cli.COMMANDS}
+    assert len(modules) == len(SUBCOMMANDS)
     for name, sub in SUBCOMMANDS.items():
         func = sub.get_default("func")
         assert callable(func), name
-        assert func.__module__ in cli.COMMAND_MODULES or any(
-            func.__module__.startswith(m.rsplit(".", 1)[0]) for m in cli.COMMAND_MODULES
-        ), (name, func.__module__)
+        assert func.__module__ in modules, (name, func.__module__)
 
 
 @pytest.mark.parametrize("name", sorted(SUBCOMMANDS))
@@ -148,8 +148,7 @@ def _fake_module(exc: Exception) -> types.ModuleType:
     ids=["ValueError", "FileNotFoundError", "IsADirectoryError"],
 )
 def test_run_errors_become_one_line_and_status_2(exc, capsys, monkeypatch):
-    monkeypatch.setitem(sys.modules, "robust_fake_cli", _fake_module(exc))
-    monkeypatch.setattr(cli, "COMMAND_MODULES", (*cli.COMMAND_MODULES, "robust_fake_cli"))
+    monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, _fake_module(exc)))
     code, out, err = _main(["fake"], capsys)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and "Traceback" not in err
@@ -167,8 +166,7 @@ def test_library_validation_message_reaches_the_user(capsys, monkeypatch):
 
     module = types.ModuleType("robust_fake_cli2")
     module.register = lambda sub: sub.add_parser("wheel", help="[m]").set_defaults(func=run)
-    monkeypatch.setitem(sys.modules, "robust_fake_cli2", module)
-    monkeypatch.setattr(cli, "COMMAND_MODULES", (*cli.COMMAND_MODULES, "robust_fake_cli2"))
+    monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, module))
     code, _, err = _main(["wheel"], capsys)
     assert code == 2
     msg = "Wheel.D = -0.2 m is outside the valid range (0, inf) m (finite values only)"

@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 import jaxwheel as jw
-from jaxwheel import _paper, _paper_report, cli
-from jaxwheel._paper import SWEEP_FIELDS, PaperStudy, WheelCase
-from jaxwheel._paper_plots import FIGURES
-from jaxwheel._profile import stress_profile
+from jaxwheel import cli, stress_profile
+from jaxwheel.apps.paper import checks, claims, study
+from jaxwheel.apps.paper.plots import FIGURES
+from jaxwheel.apps.paper.study import SWEEP_FIELDS, PaperStudy, WheelCase
 
 STEP = 0.25
 DRIVING = [0.0, 0.25, 0.5, 0.75, 1.0]
@@ -207,7 +207,7 @@ def test_report_contains_verdicts(run_dir):
     verdict_rows = [
         r for r in table if any(v in r for v in ("holds", "does not hold", "cannot be evaluated"))
     ]
-    assert len(verdict_rows) == len(_paper_report.CLAIMS)
+    assert len(verdict_rows) == len(claims.CLAIMS)
     assert "no static equilibrium" in report
     # the P_w = 1250 Pa claim needs numbers that do not exist
     assert "### 7. dp_lowest (4.2.2): cannot be evaluated" in report
@@ -294,7 +294,7 @@ def _case(p, dp=None, z=None, T=None, eta=None, R_w=0.0, feasible=True, rigid=Fa
             sweep[q] = np.asarray(v if v is not None else np.linspace(1.0, 2.0, n), float)
         sweep["z_flat"] = sweep["z"] - delta_t
         sweep["R_w"] = np.full(n, R_w)
-    flags = {f: np.zeros(n, bool) for f in _paper.FLAG_FIELDS}
+    flags = {f: np.zeros(n, bool) for f in study.FLAG_FIELDS}
     flags["static_feasible"][:] = feasible
     flags["dynamic_found"][:] = True
     static = {
@@ -328,40 +328,40 @@ def _study(cases, n=5):
 def test_verdicts_follow_from_the_numbers():
     up = np.linspace(1.0, 5.0, 5)
     good = _study([_case(p, dp=up * k) for k, p in enumerate(jw.PAPER_PRESSURES, 1)])
-    assert _paper_report.claim_dp_slip(good).verdict == _paper_report.HOLDS
+    assert claims.claim_dp_slip(good).verdict == checks.HOLDS
     dips = [_case(p, dp=up) for p in jw.PAPER_PRESSURES]
     dips[1] = _case(2500.0, dp=[1.0, 2.0, 1.5, 3.0, 4.0])
-    assert _paper_report.claim_dp_slip(_study(dips)).verdict == _paper_report.FAILS
+    assert claims.claim_dp_slip(_study(dips)).verdict == checks.FAILS
     missing = [_case(p, dp=up) for p in jw.PAPER_PRESSURES]
     missing[0] = _case(1250.0, feasible=False)
-    claim = _paper_report.claim_dp_slip(_study(missing))
-    assert claim.verdict == _paper_report.UNKNOWN and "no static equilibrium" in claim.summary
+    claim = claims.claim_dp_slip(_study(missing))
+    assert claim.verdict == checks.UNKNOWN and "no static equilibrium" in claim.summary
 
     # P_w = 2500 best at every slip → holds; beaten once → does not hold
     cases = [_case(p, dp=up) for p in jw.PAPER_PRESSURES]
     cases[1] = _case(2500.0, dp=up + 1.0)
-    assert _paper_report.claim_dp_max(_study(cases)).verdict == _paper_report.HOLDS
+    assert claims.claim_dp_max(_study(cases)).verdict == checks.HOLDS
     cases[2] = _case(5000.0, dp=[1.0, 2.0, 3.0, 10.0, 5.0])
-    assert "s = 0.75" in _paper_report.claim_dp_max(_study(cases)).summary
+    assert "s = 0.75" in claims.claim_dp_max(_study(cases)).summary
 
     # η peaks: 30 % at s = 0.25 for both → holds; 36 % → does not hold
     eta = np.array([0.0, 0.30, 0.2, 0.1, 0.0])
     cases = [_case(p, eta=eta) for p in jw.PAPER_PRESSURES]
-    assert _paper_report.claim_eta_peaks(_study(cases)).verdict == _paper_report.HOLDS
+    assert claims.claim_eta_peaks(_study(cases)).verdict == checks.HOLDS
     cases[3] = _case(10000.0, eta=eta * 1.2)
-    assert _paper_report.claim_eta_peaks(_study(cases)).verdict == _paper_report.FAILS
+    assert claims.claim_eta_peaks(_study(cases)).verdict == checks.FAILS
 
     # sinkage: rigid wheel rising, others constant → holds
     cases = [_case(p, z=np.full(5, 0.01)) for p in jw.PAPER_PRESSURES[:3]]
     cases.append(_case(10000.0, z=np.linspace(0.010, 0.012, 5)))
-    assert _paper_report.claim_sinkage_slip(_study(cases)).verdict == _paper_report.HOLDS
+    assert claims.claim_sinkage_slip(_study(cases)).verdict == checks.HOLDS
     cases[0] = _case(1250.0, z=np.linspace(0.010, 0.012, 5))  # 20 % range: not constant
-    assert _paper_report.claim_sinkage_slip(_study(cases)).verdict == _paper_report.FAILS
+    assert claims.claim_sinkage_slip(_study(cases)).verdict == checks.FAILS
 
 
 def test_rigid_claim_uses_the_rigid_flag():
     cases = [_case(p) for p in jw.PAPER_PRESSURES[:3]] + [_case(10000.0, rigid=True, delta_t=0.0)]
-    assert _paper_report.claim_rigid(_study(cases)).verdict == _paper_report.HOLDS
+    assert claims.claim_rigid(_study(cases)).verdict == checks.HOLDS
     cases[3] = _case(10000.0, rigid=False, delta_t=1e-5)
-    claim = _paper_report.claim_rigid(_study(cases))
-    assert claim.verdict == _paper_report.FAILS and "θ_t" in claim.summary
+    claim = claims.claim_rigid(_study(cases))
+    assert claim.verdict == checks.FAILS and "θ_t" in claim.summary

@@ -1,6 +1,6 @@
 """Figures of ``jaxwheel paper`` (matplotlib, Agg backend): the paper's Figs 3–8, computed.
 
-Every figure plots numbers of a :class:`jaxwheel._paper.PaperStudy` (the library's
+Every figure plots numbers of a :class:`jaxwheel.apps.paper.study.PaperStudy` (the library's
 results) and nothing else. Cases the model cannot solve are never silently missing: a
 wheel without a static equilibrium keeps its legend entry (with the reason, and no
 curve), a bottomed-out wheel says so in its label, and slips with η > 1 are circled and
@@ -25,7 +25,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from ._paper import PaperStudy, WheelCase, slip_ranges  # noqa: E402
+from .notes import slip_ranges  # noqa: E402
+from .study import PaperStudy, WheelCase  # noqa: E402
 
 #: Okabe–Ito colours (colour-blind safe), black for the stiffest wheel as in the paper.
 COLORS = ("#E69F00", "#0072B2", "#009E73", "#000000", "#CC79A7", "#D55E00")
@@ -221,155 +222,191 @@ def _panels(n: int, figsize):
     return fig, axes.ravel()
 
 
+def _unsolved_reason(study: PaperStudy, case: WheelCase) -> str:
+    """Why a wheel has no profile to draw."""
+    if not case.solved:
+        return state_text(study, case)
+    return "; ".join(case.profile.result.validity.reasons())
+
+
+def _plot_stresses(ax, prof) -> None:
+    """σ and τ over θ, each section separately: σ jumps at the section limits."""
+    th = np.degrees(prof.theta)
+    for n, code in enumerate(np.unique(prof.section)):
+        # No line should bridge a jump between sections.
+        sel = prof.section == code
+        ax.plot(
+            th[sel],
+            prof.sigma[sel] / 1e3,
+            color="#0072B2",
+            linestyle="-",
+            linewidth=1.6,
+            label="σ(θ) normal" if n == 0 else None,
+        )
+        ax.plot(
+            th[sel],
+            prof.tau[sel] / 1e3,
+            color="#D55E00",
+            linestyle="--",
+            linewidth=1.6,
+            label="τ(θ) shear" if n == 0 else None,
+        )
+
+
+def _mark_section_limits(ax, prof) -> None:
+    """θ_r, ±θ_t, θ_m, θ_f as dotted verticals with staggered names; sets the y range."""
+    marks = [
+        ("θ_r", prof.theta_r),
+        ("−θ_t", -prof.theta_t),
+        ("θ_t", prof.theta_t),
+        ("θ_m", prof.theta_m),
+        ("θ_f", prof.theta_f),
+    ]
+    ymax = max(float(np.max(prof.sigma)), float(np.max(np.abs(prof.tau)))) / 1e3
+    ymin = min(0.0, float(np.min(prof.tau)) / 1e3)
+    order = np.argsort([v for _, v in marks])
+    for rank, k in enumerate(order):
+        name, val = marks[k]
+        ax.axvline(np.degrees(val), color="0.55", linewidth=0.8, linestyle=":")
+        # Three staggered rows keep close limits (θ_t next to θ_f) readable.
+        ax.text(
+            np.degrees(val),
+            ymax * (1.04 + 0.09 * (rank % 3)),
+            name,
+            ha="center",
+            fontsize=7.5,
+            color="0.25",
+        )
+    ax.set_ylim(ymin - 0.05 * ymax, ymax * 1.75)
+
+
+def _stress_panel(ax, study: PaperStudy, case: WheelCase) -> None:
+    """One wheel's σ(θ), τ(θ) at the profile slip, or the reason it has none."""
+    ax.set_title(f"P_w = {case.P_w:g} Pa, s = {study.stress_slip:g}", fontsize=9)
+    ax.set_xlabel("contact angle θ [°] (from the downward vertical, + forward)")
+    ax.set_ylabel("stress [kPa]")
+    prof = case.profile
+    if prof is None or not prof.solved:
+        ax.legend(handles=[_state_handle(_unsolved_reason(study, case))], fontsize=7, loc="center")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        return
+    _plot_stresses(ax, prof)
+    _mark_section_limits(ax, prof)
+    note = "rear arc in contact" if prof.has_rear_arc else "no rear arc (λz ≤ δ_t): θ_r lies on the flat"
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(
+        handles=handles + [_state_handle(state_text(study, case)), _state_handle(note)],
+        fontsize=7,
+        loc="upper left",
+        ncols=2,
+    )
+    ax.axhline(0.0, color="0.5", linewidth=0.6)
+    ax.grid(True, color="0.92")
+
+
 def fig_stress(study: PaperStudy, path: Path) -> None:
     """σ(θ), τ(θ) at the profile slip, one panel per wheel, section limits marked."""
     fig, axes = _panels(len(study.cases), (13, 9))
     for ax, case in zip(axes, study.cases, strict=False):
-        ax.set_title(f"P_w = {case.P_w:g} Pa, s = {study.stress_slip:g}", fontsize=9)
-        ax.set_xlabel("contact angle θ [°] (from the downward vertical, + forward)")
-        ax.set_ylabel("stress [kPa]")
-        prof = case.profile
-        if prof is None or not prof.solved:
-            why = state_text(study, case) if not case.solved else "; ".join(prof.result.validity.reasons())
-            ax.legend(handles=[_state_handle(why)], fontsize=7, loc="center")
-            ax.set_xticks([])
-            ax.set_yticks([])
-            continue
-        th = np.degrees(prof.theta)
-        for n, code in enumerate(np.unique(prof.section)):
-            # Each section separately: σ jumps at the section limits, and no line should bridge a jump.
-            sel = prof.section == code
-            ax.plot(
-                th[sel],
-                prof.sigma[sel] / 1e3,
-                color="#0072B2",
-                linestyle="-",
-                linewidth=1.6,
-                label="σ(θ) normal" if n == 0 else None,
-            )
-            ax.plot(
-                th[sel],
-                prof.tau[sel] / 1e3,
-                color="#D55E00",
-                linestyle="--",
-                linewidth=1.6,
-                label="τ(θ) shear" if n == 0 else None,
-            )
-        marks = [
-            ("θ_r", prof.theta_r),
-            ("−θ_t", -prof.theta_t),
-            ("θ_t", prof.theta_t),
-            ("θ_m", prof.theta_m),
-            ("θ_f", prof.theta_f),
-        ]
-        ymax = max(float(np.max(prof.sigma)), float(np.max(np.abs(prof.tau)))) / 1e3
-        ymin = min(0.0, float(np.min(prof.tau)) / 1e3)
-        order = np.argsort([v for _, v in marks])
-        for rank, k in enumerate(order):
-            name, val = marks[k]
-            ax.axvline(np.degrees(val), color="0.55", linewidth=0.8, linestyle=":")
-            # Three staggered rows keep close limits (θ_t next to θ_f) readable.
-            ax.text(
-                np.degrees(val),
-                ymax * (1.04 + 0.09 * (rank % 3)),
-                name,
-                ha="center",
-                fontsize=7.5,
-                color="0.25",
-            )
-        ax.set_ylim(ymin - 0.05 * ymax, ymax * 1.75)
-        note = "rear arc in contact" if prof.has_rear_arc else "no rear arc (λz ≤ δ_t): θ_r lies on the flat"
-        handles, _ = ax.get_legend_handles_labels()
-        ax.legend(
-            handles=handles + [_state_handle(state_text(study, case)), _state_handle(note)],
-            fontsize=7,
-            loc="upper left",
-            ncols=2,
-        )
-        ax.axhline(0.0, color="0.5", linewidth=0.6)
-        ax.grid(True, color="0.92")
+        _stress_panel(ax, study, case)
     for ax in axes[len(study.cases) :]:
         ax.set_visible(False)
     fig.suptitle(_title(study, f"Fig 3: stress distribution at s = {study.stress_slip:g}"), fontsize=10)
     _save(fig, path)
 
 
+def _draw_outline(ax, pt, r: float, h: float, dt: float, tt: float, mm: float) -> float:
+    """Undeformed circle, rim and deformed wheel; returns the flat section's height."""
+    full = np.linspace(-np.pi, np.pi, 400)
+    ax.plot(
+        *(v * mm for v in pt(full)), color="0.6", linestyle="--", linewidth=0.8, label="undeformed circle"
+    )
+    ax.plot(
+        *(v * mm for v in pt(full, r - h)), color="0.4", linestyle=":", linewidth=0.9, label="rim (r − h)"
+    )
+    # Deformed outline: the arc outside the flat, the chord at depth z − δ_t inside it.
+    arc = np.linspace(tt, 2 * np.pi - tt, 400)
+    xs, ys = pt(arc)
+    y_flat = pt(0.0, r - dt)[1]
+    ax.plot(
+        np.r_[xs, xs[0]] * mm,
+        np.r_[ys, y_flat] * mm,
+        color="k",
+        linewidth=1.6,
+        label="deformed wheel",
+    )
+    return y_flat
+
+
+def _draw_contact_and_soil(ax, pt, prof, r: float, y_flat: float, mm: float) -> float:
+    """Contact patch (rear arc, flat, front arc) and the soil around it; returns the rut's height."""
+    tt, tf, tr = prof.theta_t, prof.theta_f, prof.theta_r
+    exit_theta = tr if prof.has_rear_arc else -tt
+    front = np.linspace(tt, tf, 60)
+    rear = np.linspace(exit_theta, -tt, 30) if prof.has_rear_arc else np.zeros(0)
+    cx = np.r_[pt(rear)[0], -r * np.sin(tt), r * np.sin(tt), pt(front)[0]]
+    cy = np.r_[pt(rear)[1], y_flat, y_flat, pt(front)[1]]
+    ax.plot(cx * mm, cy * mm, color=FLAG_COLOR, linewidth=3.2, alpha=0.85, label="contact patch")
+    # Soil: rut behind, the contact, the undisturbed surface ahead.
+    x_exit, y_exit = cx[0], cy[0]
+    sx = np.r_[-1.35 * r, x_exit, cx, 1.35 * r]
+    sy = np.r_[y_exit, y_exit, cy, 0.0]
+    ax.fill_between(sx * mm, sy * mm, -1.1 * r * mm, color="#C8A27A", alpha=0.5, linewidth=0, label="soil")
+    ax.plot(sx * mm, sy * mm, color="#8B5A2B", linewidth=1.0)
+    return y_exit
+
+
+def _wheel_panel(ax, study: PaperStudy, case: WheelCase) -> None:
+    """One wheel to scale at the profile slip, or the reason it has no drawing."""
+    r = study.wheel_params["D"] / 2.0
+    h = study.wheel_params["h"]
+    mm = 1e3
+    ax.set_title(f"P_w = {case.P_w:g} Pa", fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.35 * r * mm, 1.35 * r * mm)
+    ax.set_ylim(-1.1 * r * mm, 2.1 * r * mm)
+    ax.set_xlabel("x [mm] (travel →)")
+    ax.set_ylabel("y [mm] (soil surface at 0)")
+    prof = case.profile
+    if prof is None or not prof.solved:
+        ax.axhline(0.0, color="#8B5A2B")
+        ax.legend(
+            handles=[_state_handle(_wrap(_unsolved_reason(study, case)))], fontsize=6.5, loc="upper center"
+        )
+        return
+    z = float(prof.result.z)
+    dt = float(prof.result.static.delta_t)
+    yc = r - z  # axle height
+
+    def pt(theta, rad=r, yc=yc):
+        return rad * np.sin(theta), yc - rad * np.cos(theta)
+
+    y_flat = _draw_outline(ax, pt, r, h, dt, prof.theta_t, mm)
+    y_exit = _draw_contact_and_soil(ax, pt, prof, r, y_flat, mm)
+    ax.plot(0, yc * mm, "k+", markersize=8)
+    info = (
+        f"s = {study.stress_slip:g}: z = {z * mm:.1f} mm, z − δ_t = {(z - dt) * mm:.1f} mm\n"
+        f"δ_t = {dt * mm:.2f} mm, l_t = {float(prof.result.static.l_t) * mm:.1f} mm, "
+        f"rut {(-y_exit) * mm:.1f} mm" + ("" if prof.has_rear_arc else "\n(no rear arc: λz ≤ δ_t)")
+    )
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(
+        handles=[_state_handle(_wrap(state_text(study, case)))] + handles,
+        fontsize=6.5,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.16),
+        ncols=2,
+    )
+    ax.text(0.02, 0.02, info, transform=ax.transAxes, fontsize=6.5, va="bottom")
+
+
 def fig_deflection(study: PaperStudy, path: Path) -> None:
     """Each wheel to scale at the profile slip: deformed shape, contact patch, surface, rut."""
     n = len(study.cases)
     fig, axes = plt.subplots(1, n, figsize=(3.7 * n, 5.6), constrained_layout=True, squeeze=False)
-    r = study.wheel_params["D"] / 2.0
-    h = study.wheel_params["h"]
-    mm = 1e3
     for ax, case in zip(axes.ravel(), study.cases, strict=True):
-        ax.set_title(f"P_w = {case.P_w:g} Pa", fontsize=9)
-        ax.set_aspect("equal")
-        ax.set_xlim(-1.35 * r * mm, 1.35 * r * mm)
-        ax.set_ylim(-1.1 * r * mm, 2.1 * r * mm)
-        ax.set_xlabel("x [mm] (travel →)")
-        ax.set_ylabel("y [mm] (soil surface at 0)")
-        prof = case.profile
-        if prof is None or not prof.solved:
-            ax.axhline(0.0, color="#8B5A2B")
-            why = state_text(study, case) if not case.solved else "; ".join(prof.result.validity.reasons())
-            ax.legend(handles=[_state_handle(_wrap(why))], fontsize=6.5, loc="upper center")
-            continue
-        z = float(prof.result.z)
-        dt = float(prof.result.static.delta_t)
-        tt, tf, tr = prof.theta_t, prof.theta_f, prof.theta_r
-        yc = r - z  # axle height
-
-        def pt(theta, rad=r, yc=yc):
-            return rad * np.sin(theta), yc - rad * np.cos(theta)
-
-        full = np.linspace(-np.pi, np.pi, 400)
-        ax.plot(
-            *(v * mm for v in pt(full)), color="0.6", linestyle="--", linewidth=0.8, label="undeformed circle"
-        )
-        ax.plot(
-            *(v * mm for v in pt(full, r - h)), color="0.4", linestyle=":", linewidth=0.9, label="rim (r − h)"
-        )
-        # Deformed outline: the arc outside the flat, the chord at depth z − δ_t inside it.
-        arc = np.linspace(tt, 2 * np.pi - tt, 400)
-        xs, ys = pt(arc)
-        y_flat = yc - (r - dt)
-        ax.plot(
-            np.r_[xs, xs[0]] * mm,
-            np.r_[ys, y_flat] * mm,
-            color="k",
-            linewidth=1.6,
-            label="deformed wheel",
-        )
-        # Contact patch: rear arc, flat, front arc.
-        exit_theta = tr if prof.has_rear_arc else -tt
-        front = np.linspace(tt, tf, 60)
-        rear = np.linspace(exit_theta, -tt, 30) if prof.has_rear_arc else np.zeros(0)
-        cx = np.r_[pt(rear)[0], -r * np.sin(tt), r * np.sin(tt), pt(front)[0]]
-        cy = np.r_[pt(rear)[1], y_flat, y_flat, pt(front)[1]]
-        ax.plot(cx * mm, cy * mm, color=FLAG_COLOR, linewidth=3.2, alpha=0.85, label="contact patch")
-        # Soil: rut behind, the contact, the undisturbed surface ahead.
-        x_exit, y_exit = cx[0], cy[0]
-        sx = np.r_[-1.35 * r, x_exit, cx, 1.35 * r]
-        sy = np.r_[y_exit, y_exit, cy, 0.0]
-        ax.fill_between(
-            sx * mm, sy * mm, -1.1 * r * mm, color="#C8A27A", alpha=0.5, linewidth=0, label="soil"
-        )
-        ax.plot(sx * mm, sy * mm, color="#8B5A2B", linewidth=1.0)
-        ax.plot(0, yc * mm, "k+", markersize=8)
-        info = (
-            f"s = {study.stress_slip:g}: z = {z * mm:.1f} mm, z − δ_t = {(z - dt) * mm:.1f} mm\n"
-            f"δ_t = {dt * mm:.2f} mm, l_t = {float(prof.result.static.l_t) * mm:.1f} mm, "
-            f"rut {(-y_exit) * mm:.1f} mm" + ("" if prof.has_rear_arc else "\n(no rear arc: λz ≤ δ_t)")
-        )
-        handles, _ = ax.get_legend_handles_labels()
-        ax.legend(
-            handles=[_state_handle(_wrap(state_text(study, case)))] + handles,
-            fontsize=6.5,
-            loc="upper center",
-            bbox_to_anchor=(0.5, -0.16),
-            ncols=2,
-        )
-        ax.text(0.02, 0.02, info, transform=ax.transAxes, fontsize=6.5, va="bottom")
+        _wheel_panel(ax, study, case)
     fig.suptitle(
         _title(study, f"Fig 4: wheel deflection and contact patch at s = {study.stress_slip:g}, to scale"),
         fontsize=10,

@@ -13,8 +13,9 @@ import argparse
 import time
 from pathlib import Path
 
-from ._load import GRAVITY, gravity_value
-from ._options import BRAKING_OPTIONS, TORQUE_OPTIONS
+import jaxwheel as jw
+
+from ._common import UsageError, add_braking_model, add_gravity, add_torque
 
 DESCRIPTION = """\
 Run the seed paper's simulation study (Sec 4, Table 2): four wheels with wheel pressure
@@ -47,28 +48,10 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", metavar="DIR", default="paper", help="output folder (created; default: paper/)")
-    p.add_argument(
-        "--gravity",
-        default="earth",
-        metavar="G",
-        help=f"gravity: {', '.join(f'{k} ({v} m/s²)' for k, v in GRAVITY.items())} or a value in m/s²; "
-        "the load is W = 5.0 kg × g (default: earth)",
-    )
-    p.add_argument(
-        "--torque",
-        choices=TORQUE_OPTIONS,
-        default="paper",
-        help="eq 19 reading: 'paper' = as printed (flat-section shear lever r − δ_t; can give η > 1), "
-        "'tread' = lever r, consistent with eq 12 (default: paper)",
-    )
+    add_gravity(p, load="the load is W = 5.0 kg × g")
+    add_torque(p)
     p.add_argument("--braking", action="store_true", help="also sweep braking slips s = −1.00 … −0.05")
-    p.add_argument(
-        "--braking-model",
-        choices=BRAKING_OPTIONS,
-        default="paper",
-        help="eq 11 for s < 0: 'paper' = factor (1 − s) as printed; 'kinematic' = braked-wheel form, "
-        "s = −1 is a locked wheel (default: paper)",
-    )
+    add_braking_model(p)
     p.add_argument(
         "--json", metavar="PATH", default=None, help="JSON output path (default: DIR/paper_sweep.json)"
     )
@@ -103,54 +86,60 @@ def _command_line(args) -> str:
     return " ".join(parts)
 
 
+def _say(line: str) -> None:
+    print(f"jaxwheel paper: {line}", flush=True)
+
+
+def _write_files(study, out: Path, json_path: Path, command: str) -> None:
+    """The figures, the CSV and JSON files and the report, with a progress line each."""
+    from jaxwheel.apps.paper import export, plots, report
+    from jaxwheel.apps.paper.checks import FAILS, HOLDS, UNKNOWN, verdict_counts
+    from jaxwheel.apps.paper.claims import judge
+
+    t0 = time.perf_counter()
+    paths = plots.make_figures(study, out)
+    _say(f"figures: {len(paths)} PNG files  {time.perf_counter() - t0:.1f} s")
+
+    t0 = time.perf_counter()
+    export.write_static_csv(study, out / "static.csv")
+    export.write_sweep_csv(study, out / "sweep.csv")
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    export.write_json(study, json_path, command)
+    claims = judge(study)
+    (out / "paper_report.md").write_text(report.render(study, claims, command), encoding="utf-8")
+    counts = verdict_counts(claims)
+    _say(
+        f"report: {len(claims)} claims of Sec 4.2: {counts[HOLDS]} hold, "
+        f"{counts[FAILS]} do not hold, {counts[UNKNOWN]} cannot be evaluated  "
+        f"{time.perf_counter() - t0:.1f} s"
+    )
+
+
 def run(args) -> int:
-    from . import _paper, _paper_plots, _paper_report
+    from jaxwheel.apps.paper.study import run_study
+    from jaxwheel.apps.paper.tables import format_static_table
 
     t_start = time.perf_counter()
-    gravity_value(args.gravity)  # a bad --gravity fails before any work
+    jw.gravity_value(args.gravity)  # a bad --gravity fails before any work
     if not (-1.0 <= args.stress_slip <= 1.0):
-        raise ValueError(f"--stress-slip = {args.stress_slip!r} is outside the valid range [-1, 1]")
+        raise UsageError(f"--stress-slip = {args.stress_slip!r} is outside the valid range [-1, 1]")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     json_path = Path(args.json) if args.json else out / "paper_sweep.json"
     command = _command_line(args)
-
-    def say(line: str) -> None:
-        print(f"jaxwheel paper: {line}", flush=True)
-
-    study = _paper.run_study(
+    study = run_study(
         gravity=args.gravity,
         torque=args.torque,
         braking=args.braking,
         braking_model=args.braking_model,
         stress_slip=args.stress_slip,
         slip_step=args.slip_step,
-        progress=say,
+        progress=_say,
     )
     print()
-    print(_paper.format_static_table(study))
+    print(format_static_table(study))
     print()
-
-    t0 = time.perf_counter()
-    paths = _paper_plots.make_figures(study, out)
-    say(f"figures: {len(paths)} PNG files  {time.perf_counter() - t0:.1f} s")
-
-    t0 = time.perf_counter()
-    _paper.write_static_csv(study, out / "static.csv")
-    _paper.write_sweep_csv(study, out / "sweep.csv")
-    json_path.parent.mkdir(parents=True, exist_ok=True)
-    _paper.write_json(study, json_path, command)
-    claims = _paper_report.judge(study)
-    (out / "paper_report.md").write_text(_paper_report.render(study, claims, command), encoding="utf-8")
-    counts = {
-        v: sum(c.verdict == v for c in claims)
-        for v in (_paper_report.HOLDS, _paper_report.FAILS, _paper_report.UNKNOWN)
-    }
-    say(
-        f"report: {len(claims)} claims of Sec 4.2: {counts[_paper_report.HOLDS]} hold, "
-        f"{counts[_paper_report.FAILS]} do not hold, {counts[_paper_report.UNKNOWN]} cannot be evaluated  "
-        f"{time.perf_counter() - t0:.1f} s"
-    )
-    say(f"wrote {out}/ (figures, static.csv, sweep.csv, paper_report.md) and {json_path}")
-    say(f"done in {time.perf_counter() - t_start:.1f} s")
+    _write_files(study, out, json_path, command)
+    _say(f"wrote {out}/ (figures, static.csv, sweep.csv, paper_report.md) and {json_path}")
+    _say(f"done in {time.perf_counter() - t_start:.1f} s")
     return 0

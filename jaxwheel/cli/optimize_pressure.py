@@ -15,6 +15,10 @@ import sys
 import time
 from pathlib import Path
 
+import jaxwheel as jw
+
+from ._common import UsageError, add_gravity, add_torque
+
 DESCRIPTION = """\
 Find the wheel pressure P_w [Pa] in --bounds that maximises the tractive efficiency eta
 (eq 18) of the seed paper's wheel (D = 0.20 m, b = 0.10 m, h = 0.05 m, k_e = 7) on a
@@ -33,10 +37,6 @@ drawbar pull is reachable. The table names those active at the optimum. Exit sta
 
 
 def register(subparsers) -> None:
-    from jaxwheel._load import GRAVITY
-    from jaxwheel._options import TORQUE_OPTIONS
-    from jaxwheel._soil_library import SOILS
-
     p = subparsers.add_parser(
         "optimize-pressure",
         help="find the wheel pressure P_w that maximises tractive efficiency (gradient search)",
@@ -48,17 +48,11 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--soil",
-        choices=sorted(SOILS),
+        choices=sorted(jw.SOILS),
         default=None,
         help="soil from the library (default: the preset's, Table 2)",
     )
-    p.add_argument(
-        "--gravity",
-        default="earth",
-        metavar="G",
-        help=f"gravity: {', '.join(f'{k} ({v} m/s^2)' for k, v in GRAVITY.items())} or a value in m/s^2 "
-        "(default: earth)",
-    )
+    add_gravity(p)
     p.add_argument("--mass", type=float, default=5.0, metavar="KG", help="mass per wheel [kg] (default: 5.0)")
     obj = p.add_mutually_exclusive_group()
     obj.add_argument("--slip", type=float, metavar="S", help="objective: eta at slip S, 0 <= S <= 1")
@@ -68,13 +62,7 @@ def register(subparsers) -> None:
     obj.add_argument(
         "--drawbar", type=float, metavar="N", help="objective: eta where the drawbar pull is N [N]"
     )
-    p.add_argument(
-        "--torque",
-        choices=TORQUE_OPTIONS,
-        default="paper",
-        help="eq 19 reading: 'paper' = as printed (flat-section shear lever r - delta_t; can give eta > 1), "
-        "'tread' = lever r, consistent with eq 12 (default: paper)",
-    )
+    add_torque(p)
     p.add_argument(
         "--bounds",
         type=float,
@@ -105,13 +93,13 @@ def register(subparsers) -> None:
 
 
 def _objective(args):
-    from ._objectives import EtaAtDrawbar, EtaAtSlip, MeanEtaOverBand
+    import optimize as opt
 
     if args.slip_band is not None:
-        return MeanEtaOverBand(*args.slip_band)
+        return opt.MeanEtaOverBand(*args.slip_band)
     if args.drawbar is not None:
-        return EtaAtDrawbar(args.drawbar)
-    return EtaAtSlip(0.2 if args.slip is None else args.slip)
+        return opt.EtaAtDrawbar(args.drawbar)
+    return opt.EtaAtSlip(0.2 if args.slip is None else args.slip)
 
 
 class _ProgressLine:
@@ -143,14 +131,12 @@ class _ProgressLine:
 
 
 def run(args) -> int:
-    import jaxwheel as jw
-
-    from ._pressure import objective_curve, optimal_pressure
+    import optimize as opt
 
     if args.mass <= 0 or not math.isfinite(args.mass):
-        raise ValueError(f"--mass = {args.mass!r} kg must be a positive finite number")
+        raise UsageError(f"--mass = {args.mass!r} kg must be a positive finite number")
     if args.plot_points < 8:
-        raise ValueError(f"--plot-points = {args.plot_points!r} must be at least 8")
+        raise UsageError(f"--plot-points = {args.plot_points!r} must be at least 8")
     g = jw.gravity_value(args.gravity)
     soil = jw.paper_soil() if args.soil is None else jw.soil_preset(args.soil)
     wheel = jw.paper_wheel(5000.0)  # P_w is the search variable
@@ -160,7 +146,7 @@ def run(args) -> int:
     progress = _ProgressLine(not args.quiet)
     t0 = time.perf_counter()
     try:
-        res = optimal_pressure(
+        res = opt.optimal_pressure(
             soil,
             wheel,
             load,
@@ -199,7 +185,7 @@ def run(args) -> int:
         print(f"wrote {path}")
     if args.plot:
         pressures = _plot_grid(args.bounds, args.plot_points)
-        curve = objective_curve(
+        curve = opt.objective_curve(
             soil, wheel, load, objective, pressures, options=options, lanes=2 * args.starts
         )
         _plot(Path(args.plot), curve, res, case)
