@@ -4,8 +4,10 @@
   cases and sweep, the CSV/JSON files, the figures and the report on its claims.
 - :mod:`jaxwheel.apps.fit_summary`: the text report and the figure of a soil fit
   (:class:`optimize.FitResult`).
+- :mod:`jaxwheel.apps.pressure_summary`: the figure of a wheel-pressure search
+  (:class:`optimize.OptimumResult`).
 
 The core never imports this package, and importing it imports nothing: each module is
-imported where it is used (the figures pull matplotlib, the fit summary reads optimize's
+imported where it is used (the figures pull matplotlib, the summaries read optimize's
 results).
 """

@@ -3,7 +3,7 @@
 Builds the case (the seed paper's soil and wheel, a load under a gravity), runs
 :func:`optimize.optimal_pressure` with a progress line on stderr, prints a final table,
 and optionally writes the ``jaxwheel-optimum/1`` JSON and a plot of the objective over
-P_w across the bounds with the optimum marked and the inadmissible ranges shaded.
+P_w across the bounds (:func:`jaxwheel.apps.pressure_summary.plot_objective`).
 """
 
 from __future__ import annotations
@@ -14,6 +14,8 @@ import math
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 import jaxwheel as jw
 
@@ -130,9 +132,8 @@ class _ProgressLine:
             sys.stderr.write("\n" if self.tty else self.last + "\n")
 
 
-def run(args) -> int:
-    import optimize as opt
-
+def _case(args) -> tuple:
+    """Soil, wheel, load, objective, options and the case record from the arguments."""
     if args.mass <= 0 or not math.isfinite(args.mass):
         raise UsageError(f"--mass = {args.mass!r} kg must be a positive finite number")
     if args.plot_points < 8:
@@ -141,8 +142,30 @@ def run(args) -> int:
     soil = jw.paper_soil() if args.soil is None else jw.soil_preset(args.soil)
     wheel = jw.paper_wheel(5000.0)  # P_w is the search variable
     load = jw.Load(W=args.mass * g)
-    objective = _objective(args)
-    options = jw.ModelOptions(torque=args.torque)
+    case = {
+        "preset": args.preset,
+        "soil": args.soil or "paper (Table 2)",
+        "gravity_m_s2": g,
+        "mass_kg": args.mass,
+        "W_N": args.mass * g,
+        "wheel": {"D_m": 0.20, "b_m": 0.10, "h_m": 0.05, "k_e": 7.0},
+    }
+    return soil, wheel, load, _objective(args), jw.ModelOptions(torque=args.torque), case
+
+
+def _write_json(path: Path, res, case: dict, elapsed: float) -> None:
+    record = res.to_json()
+    record["case"] = case
+    record["seconds"] = elapsed
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n")
+    print(f"wrote {path}")
+
+
+def run(args) -> int:
+    import optimize as opt
+
+    soil, wheel, load, objective, options, case = _case(args)
     progress = _ProgressLine(not args.quiet)
     t0 = time.perf_counter()
     try:
@@ -160,43 +183,22 @@ def run(args) -> int:
     finally:
         progress.close()
     elapsed = time.perf_counter() - t0
-    grid_cost = 400 * objective.cost
-
     static = None
     if res.valid:
         static = jw.static_state(soil, wheel.replace(P_w=res.P_w_opt), load, options)
-    case = {
-        "preset": args.preset,
-        "soil": args.soil or "paper (Table 2)",
-        "gravity_m_s2": g,
-        "mass_kg": args.mass,
-        "W_N": args.mass * g,
-        "wheel": {"D_m": 0.20, "b_m": 0.10, "h_m": 0.05, "k_e": 7.0},
-    }
-    _print_table(res, case, static, elapsed, grid_cost)
-
+    _print_table(res, case, static, elapsed, grid_cost=400 * objective.cost)
     if args.json:
-        record = res.to_json()
-        record["case"] = case
-        record["seconds"] = elapsed
-        path = Path(args.json)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n")
-        print(f"wrote {path}")
+        _write_json(Path(args.json), res, case, elapsed)
     if args.plot:
-        pressures = _plot_grid(args.bounds, args.plot_points)
+        from jaxwheel.apps.pressure_summary import plot_objective
+
+        pressures = np.geomspace(args.bounds[0], args.bounds[1], args.plot_points)
         curve = opt.objective_curve(
             soil, wheel, load, objective, pressures, options=options, lanes=2 * args.starts
         )
-        _plot(Path(args.plot), curve, res, case)
+        plot_objective(Path(args.plot), curve, res, case)
         print(f"wrote {args.plot}")
     return 0 if res.valid else 1
-
-
-def _plot_grid(bounds, n):
-    import numpy as np
-
-    return np.geomspace(bounds[0], bounds[1], n)
 
 
 def _fmt(x, spec=".6g", unit=""):
@@ -204,8 +206,6 @@ def _fmt(x, spec=".6g", unit=""):
 
 
 def _print_table(res, case, static, elapsed, grid_cost) -> None:
-    import numpy as np
-
     print(
         f"case: {case['preset']} wheel, soil {case['soil']}, W = {case['W_N']:.4g} N "
         f"({case['mass_kg']:g} kg x {case['gravity_m_s2']:g} m/s^2), torque = {res.torque}"
@@ -242,62 +242,3 @@ def _print_table(res, case, static, elapsed, grid_cost) -> None:
             print(f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, objective {v:.6f}" if np.isfinite(v)
                   else f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, no objective")  # fmt: skip
     print(res.message)
-
-
-def _plot(path: Path, curve, res, case) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    p = curve["P_w"]
-    y = curve["objective"]
-    ok = curve["admissible"]
-    # Range edges halfway (in log) between grid points.
-    edges = np.sqrt(p[1:] * p[:-1])
-    left = np.concatenate([[p[0]], edges])
-    right = np.concatenate([edges, [p[-1]]])
-    infeasible = ~(curve["static_equilibrium"] & curve["dynamic_equilibrium"])
-    bottomed = ~infeasible & ~curve["bottoming_out"]
-    other = ~ok & ~infeasible & ~bottomed
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    shades = (
-        (infeasible, "0.75", "no static/dynamic equilibrium"),
-        (bottomed, "tab:orange", "bottomed out (delta_t > h)"),
-        (other, "tab:red", "invalid (eta > 1 or DP not reachable)"),
-    )
-    for mask, colour, label in shades:
-        first = True
-        for j in np.nonzero(mask)[0]:
-            ax.axvspan(left[j], right[j], color=colour, alpha=0.3, lw=0, label=label if first else None)
-            first = False
-    finite = np.isfinite(y)
-    ax.plot(p[finite], np.where(ok, y, np.nan)[finite], color="tab:blue", lw=1.8, label=res.objective_name)
-    if (finite & ~ok).any():
-        ax.plot(p[finite], np.where(~ok, y, np.nan)[finite], color="tab:blue", lw=1.0, ls="--", alpha=0.6,
-                label="(inadmissible)")  # fmt: skip
-    rig = curve["rigid"] & curve["static_equilibrium"]
-    if rig.any() and not rig.all():
-        ax.axvline(p[np.argmax(rig)], color="k", ls=":", lw=1, label="rigid cut (theta_t = 0.5 deg)")
-    if res.valid:
-        ax.plot([res.P_w_opt], [res.objective], marker="*", ms=14, color="k", ls="none",
-                label=f"optimum {res.P_w_opt:.4g} Pa, {res.objective:.4f}")  # fmt: skip
-    if finite.any():
-        # Keep the admissible curve readable: a collapsing inadmissible tail (a wheel
-        # near its largest load) would otherwise set the scale.
-        ax.set_ylim(max(float(np.min(y[finite])), -0.1) - 0.03, min(float(np.max(y[finite])), 1.5) + 0.05)
-    ax.set_xscale("log")
-    ax.set_xlim(p[0], p[-1])
-    ax.set_xlabel("wheel pressure P_w [Pa]")
-    ax.set_ylabel(f"{res.objective_description} [-]")
-    title = f"{case['preset']} wheel, W = {case['W_N']:.4g} N, torque = {res.torque}"
-    if not res.valid:
-        title += ": no admissible design"
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
