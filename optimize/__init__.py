@@ -5,6 +5,13 @@ gradients: the wheel pressure (or design) that maximises tractive efficiency, an
 parameters identified from single-wheel test data.
 """
 
+if __name__ != "jaxwheel.optimize":  # imported by its folder name from a checkout's root
+    raise ImportError(
+        "the optimize/ folder is installed as the package jaxwheel.optimize: "
+        "use `from jaxwheel import optimize` (or `from jaxwheel.optimize import ...`)"
+    )
+
+
 from ._constraints import CONSTRAINTS as CONSTRAINTS
 from ._data import QUANTITIES as QUANTITIES
 from ._data import WheelData as WheelData

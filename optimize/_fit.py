@@ -318,7 +318,7 @@ def fit_soil(
             which the model has no solution at some rows.
 
     >>> import jaxwheel as jw
-    >>> from optimize import synthetic_data, fit_soil, FitOptions
+    >>> from jaxwheel.optimize import synthetic_data, fit_soil, FitOptions
     >>> wheel = jw.Wheel.rigid_wheel(D=0.2, b=0.1)
     >>> soil = jw.paper_soil()
     >>> d = synthetic_data(soil, wheel, [40.0, 60.0], [-0.3, 0.1, 0.4, 0.7],

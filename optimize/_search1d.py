@@ -227,7 +227,7 @@ def optimal_pressure(
         exists in the bounds.
 
     >>> import jaxwheel as jw
-    >>> from optimize import EtaAtSlip, optimal_pressure
+    >>> from jaxwheel.optimize import EtaAtSlip, optimal_pressure
     >>> soil, wheels, load = jw.paper_case()
     >>> res = optimal_pressure(soil, wheels[2], load, EtaAtSlip(0.2), (3e3, 1e4), torque="tread")
     >>> res.valid and 3e3 < res.P_w_opt < 1e4

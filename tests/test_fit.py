@@ -12,9 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
-
-import jaxwheel as jw
-from optimize import (
+from jaxwheel.optimize import (
     FitOptions,
     IdentifiabilityWarning,
     WheelData,
@@ -23,6 +21,8 @@ from optimize import (
     synthetic_data,
     write_csv,
 )
+
+import jaxwheel as jw
 
 SLIPS8 = np.array([-0.6, -0.3, -0.1, 0.05, 0.2, 0.4, 0.6, 0.9])
 #: LM only, from the given start (the multi-start phase is tested once, in the flexible case).
@@ -294,7 +294,7 @@ def test_cli_fit_bad_arguments(tmp_path, capsys, extra, needle):
 def test_jacobian_matches_finite_differences(flex):
     """The fit's exact derivatives (implicit VJPs through both solves) against central
     differences of the same model outputs, for every soil field."""
-    from optimize._fit_problem import PARAM_NAMES, _outputs_and_jacobian, _row_wheels
+    from jaxwheel.optimize._fit_problem import PARAM_NAMES, _outputs_and_jacobian, _row_wheels
 
     soil, wheel, data = flex
     vec = np.asarray([float(np.asarray(getattr(soil, n))) for n in PARAM_NAMES])
@@ -350,7 +350,7 @@ def test_optimum_agrees_with_scipy_least_squares(rigid_pair):
 def test_fits_share_one_compilation(flex, one_load):
     """Fits of other data, other parameter sets and the CLI reuse the compiled model
     (one compile per wheel kind, row bucket and model options)."""
-    from optimize._fit_problem import _outputs_and_jacobian
+    from jaxwheel.optimize._fit_problem import _outputs_and_jacobian
 
     soil, wheel, data = flex
     fit_soil(data, wheel, soil.replace(k_phi=7e5), params=("k_phi",), options=FAST)  # compiled here
@@ -363,9 +363,8 @@ def test_fits_share_one_compilation(flex, one_load):
 def test_levenberg_marquardt_matches_minpack():
     """The fit's LM (optimize._lm) finds MINPACK's minimiser (scipy's least_squares,
     method="lm") on a small nonlinear problem: a two-exponential decay, exact Jacobian."""
+    from jaxwheel.optimize._lm import levenberg_marquardt
     from scipy.optimize import least_squares
-
-    from optimize._lm import levenberg_marquardt
 
     t = np.linspace(0.0, 4.0, 25)
     rng = np.random.default_rng(3)

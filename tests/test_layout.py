@@ -1,8 +1,8 @@
 """The package layout holds: the core stays light and the layers import one way.
 
-``import jaxwheel`` (the physics core) pulls neither matplotlib nor ``optimize`` nor the
-applications and the CLI (``jaxwheel.apps``, ``jaxwheel.cli``); ``optimize`` never
-imports the CLI or the applications (no cycle); the CLI loads matplotlib only when a
+``import jaxwheel`` (the physics core) pulls neither matplotlib nor ``jaxwheel.optimize``
+nor the applications and the CLI (``jaxwheel.apps``, ``jaxwheel.cli``); ``jaxwheel.optimize``
+never imports the CLI or the applications (no cycle); the CLI loads matplotlib only when a
 figure is drawn. Each check runs in a fresh interpreter, so modules other tests loaded
 do not hide an import.
 """
@@ -34,10 +34,10 @@ def _hits(modules: set[str], forbidden: tuple[str, ...]) -> list[str]:
 @pytest.mark.parametrize(
     ("statement", "forbidden"),
     [
-        ("import jaxwheel", ("matplotlib", "optimize", "jaxwheel.apps", "jaxwheel.cli")),
-        ("import optimize", ("matplotlib", "jaxwheel.apps", "jaxwheel.cli")),
+        ("import jaxwheel", ("matplotlib", "jaxwheel.optimize", "jaxwheel.apps", "jaxwheel.cli")),
+        ("import jaxwheel.optimize", ("matplotlib", "jaxwheel.apps", "jaxwheel.cli")),
         ("import jaxwheel.cli", ("matplotlib", "jaxwheel.apps.paper.plots")),
-        ("import jaxwheel.apps.paper", ("matplotlib", "optimize", "jaxwheel.cli")),
+        ("import jaxwheel.apps.paper", ("matplotlib", "jaxwheel.optimize", "jaxwheel.cli")),
     ],
 )
 def test_imports_stay_light(statement, forbidden):
@@ -52,3 +52,17 @@ def test_the_cli_is_the_package_the_entry_point_names():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
     assert scripts["jaxwheel"] == "jaxwheel.cli:main"
     assert hasattr(jaxwheel.cli, "__path__") and callable(jaxwheel.cli.main)
+
+
+def test_optimize_installs_under_the_jaxwheel_name_only():
+    """The optimize/ folder is the package ``jaxwheel.optimize``; imported by its folder
+    name (from a checkout's root) it refuses, so no second copy of its classes exists."""
+    import tomllib
+
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert cfg["package-dir"] == {"jaxwheel.optimize": "optimize"}
+    assert "optimize" not in cfg["packages"] and "benchmarks" not in cfg["packages"]
+    proc = subprocess.run(
+        [sys.executable, "-c", "import optimize"], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode != 0 and "jaxwheel.optimize" in proc.stderr

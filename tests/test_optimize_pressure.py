@@ -15,9 +15,7 @@ import json
 
 import numpy as np
 import pytest
-
-import jaxwheel as jw
-from optimize import (
+from jaxwheel.optimize import (
     EtaAtDrawbar,
     EtaAtSlip,
     MeanEtaOverBand,
@@ -26,6 +24,8 @@ from optimize import (
     optimal_design,
     optimal_pressure,
 )
+
+import jaxwheel as jw
 
 BOUNDS = (1.0e3, 2.0e4)
 GRID = np.geomspace(*BOUNDS, 400)

@@ -37,7 +37,7 @@ import numpy as np  # noqa: E402
 import optax  # noqa: E402
 
 import jaxwheel as jw  # noqa: E402
-import optimize  # noqa: E402
+from jaxwheel import optimize  # noqa: E402
 
 FIT_BETAS, HELD_OUT_BETAS = (0, 30, 60, 90), (15, 45, 75)
 OPTIONS = jw.ModelOptions(lateral="ishigami", bulldozing=True, slip_sinkage=True, braking="kinematic")

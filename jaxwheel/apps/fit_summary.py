@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 import jaxwheel as jw
-import optimize as opt
+from jaxwheel import optimize as opt
 
 #: Each measured quantity: its name, the unit it is shown in, and the factor from SI.
 LABELS = {

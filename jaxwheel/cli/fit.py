@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 
 import jaxwheel as jw
-import optimize as opt
+from jaxwheel import optimize as opt
 
 from ._common import UsageError, add_braking_model, add_torque
 

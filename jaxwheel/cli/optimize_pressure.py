@@ -95,7 +95,7 @@ def register(subparsers) -> None:
 
 
 def _objective(args):
-    import optimize as opt
+    from jaxwheel import optimize as opt
 
     if args.slip_band is not None:
         return opt.MeanEtaOverBand(*args.slip_band)
@@ -163,7 +163,7 @@ def _write_json(path: Path, res, case: dict, elapsed: float) -> None:
 
 
 def run(args) -> int:
-    import optimize as opt
+    from jaxwheel import optimize as opt
 
     soil, wheel, load, objective, options, case = _case(args)
     progress = _ProgressLine(not args.quiet)
