@@ -136,74 +136,18 @@ class WheelData:
         slip = np.atleast_1d(np.asarray(slip, dtype=np.float64))
         if slip.ndim != 1 or slip.size == 0:
             raise ValueError(f"WheelData: slip must be a non-empty 1-D array, got shape {slip.shape}")
-        n = slip.shape[0]
-
-        def rows(name, x):
-            a = np.asarray(x, dtype=np.float64)
-            if a.ndim == 0:
-                a = np.full(n, float(a))
-            if a.shape != (n,):
-                raise ValueError(f"WheelData: {name} has shape {a.shape}, expected ({n},) like slip")
-            return a
-
-        def bad_row(name, a, mask, what):
-            i = int(np.argmax(mask))
-            return ValueError(f"WheelData: {name}[{i}] = {float(a[i])!r} {what}")
-
-        given = dict(
-            drawbar_N=drawbar_N,
-            torque_Nm=torque_Nm,
-            sinkage_m=sinkage_m,
-            lateral_N=lateral_N,
-        )
+        load = _per_row("load_N", load_N, slip.shape[0])
+        _check_operating_point(slip, load)
+        if slip_angle is not None:
+            slip_angle = _checked_slip_angle(_per_row("slip_angle", slip_angle, slip.shape[0]))
+        given = dict(drawbar_N=drawbar_N, torque_Nm=torque_Nm, sinkage_m=sinkage_m, lateral_N=lateral_N)
         sig = dict(
             drawbar_N=sigma_drawbar_N,
             torque_Nm=sigma_torque_Nm,
             sinkage_m=sigma_sinkage_m,
             lateral_N=sigma_lateral_N,
         )
-        load = rows("load_N", load_N)
-        for name, a in (("slip", slip), ("load_N", load)):
-            if np.any(~np.isfinite(a)):
-                raise bad_row(name, a, ~np.isfinite(a), "is not a finite number")
-        if np.any((slip < -1.0) | (slip > 1.0)):
-            raise bad_row("slip", slip, (slip < -1.0) | (slip > 1.0), "is outside the valid range [-1, 1]")
-        if np.any(load <= 0.0):
-            raise bad_row("load_N", load, load <= 0.0, "is outside the valid range (0, inf) N")
-        if slip_angle is not None:
-            slip_angle = rows("slip_angle", slip_angle)
-            bad = ~np.isfinite(slip_angle) | (np.abs(slip_angle) > math.pi / 2)
-            if np.any(bad):
-                raise bad_row("slip_angle", slip_angle, bad, "rad is outside the valid range [-pi/2, pi/2]")
-        values, sigma = {}, {}
-        for q in QUANTITIES:
-            if given[q] is None:
-                if sig[q] is not None:
-                    raise ValueError(f"WheelData: sigma_{q} given without {q}")
-                continue
-            v = rows(q, given[q])
-            if np.any(np.isinf(v)):
-                raise bad_row(q, v, np.isinf(v), "is not finite (use NaN for a missing value)")
-            values[q] = v
-            if sig[q] is not None:
-                s = rows(_sigma_name(q), sig[q])
-                measured = np.isfinite(v)
-                if np.any(measured & ~np.isfinite(s)):
-                    raise bad_row(
-                        _sigma_name(q),
-                        s,
-                        measured & ~np.isfinite(s),
-                        f"is missing where {q} is measured (give sigma on every measured row or on none)",
-                    )
-                if np.any(measured & (s <= 0.0)):
-                    raise bad_row(
-                        _sigma_name(q), s, measured & (s <= 0.0), "is outside the valid range (0, inf)"
-                    )
-                sigma[q] = np.where(measured, s, np.nan)
-        if not values or not any(np.any(np.isfinite(v)) for v in values.values()):
-            raise ValueError(
-                "WheelData: no measurement: give at least one of drawbar_N, torque_Nm, sinkage_m"
-            )
+        values, sigma = _measurements(given, sig, slip.shape[0])
         return cls(slip=slip, load_N=load, values=values, sigma=sigma, source=source, slip_angle=slip_angle)
 
     def select(self, mask: ArrayLike) -> WheelData:
@@ -217,6 +161,73 @@ class WheelData:
             sigma={q: v[m] for q, v in self.sigma.items()},
             slip_angle=None if self.slip_angle is None else self.slip_angle[m],
         )
+
+
+def _per_row(name: str, x: ArrayLike, n: int) -> np.ndarray:
+    """``x`` as one float64 value per row (a scalar is repeated on every row)."""
+    a = np.asarray(x, dtype=np.float64)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ValueError(f"WheelData: {name} has shape {a.shape}, expected ({n},) like slip")
+    return a
+
+
+def _bad_row(name: str, a: np.ndarray, mask: np.ndarray, what: str) -> ValueError:
+    """The error naming the first bad row of ``a``."""
+    i = int(np.argmax(mask))
+    return ValueError(f"WheelData: {name}[{i}] = {float(a[i])!r} {what}")
+
+
+def _check_operating_point(slip: np.ndarray, load: np.ndarray) -> None:
+    """Finite slip in [−1, 1] (eq 9) and finite load > 0 on every row."""
+    for name, a in (("slip", slip), ("load_N", load)):
+        if np.any(~np.isfinite(a)):
+            raise _bad_row(name, a, ~np.isfinite(a), "is not a finite number")
+    if np.any((slip < -1.0) | (slip > 1.0)):
+        raise _bad_row("slip", slip, (slip < -1.0) | (slip > 1.0), "is outside the valid range [-1, 1]")
+    if np.any(load <= 0.0):
+        raise _bad_row("load_N", load, load <= 0.0, "is outside the valid range (0, inf) N")
+
+
+def _checked_slip_angle(beta: np.ndarray) -> np.ndarray:
+    bad = ~np.isfinite(beta) | (np.abs(beta) > math.pi / 2)
+    if np.any(bad):
+        raise _bad_row("slip_angle", beta, bad, "rad is outside the valid range [-pi/2, pi/2]")
+    return beta
+
+
+def _measurements(given: dict, sig: dict, n: int) -> tuple[dict, dict]:
+    """Values and σ per measured quantity; σ must be > 0 on every measured row or absent."""
+    values, sigma = {}, {}
+    for q in QUANTITIES:
+        if given[q] is None:
+            if sig[q] is not None:
+                raise ValueError(f"WheelData: sigma_{q} given without {q}")
+            continue
+        v = _per_row(q, given[q], n)
+        if np.any(np.isinf(v)):
+            raise _bad_row(q, v, np.isinf(v), "is not finite (use NaN for a missing value)")
+        values[q] = v
+        if sig[q] is not None:
+            sigma[q] = _checked_sigma(q, v, _per_row(_sigma_name(q), sig[q], n))
+    if not values or not any(np.any(np.isfinite(v)) for v in values.values()):
+        raise ValueError("WheelData: no measurement: give at least one of drawbar_N, torque_Nm, sinkage_m")
+    return values, sigma
+
+
+def _checked_sigma(q: str, v: np.ndarray, s: np.ndarray) -> np.ndarray:
+    measured = np.isfinite(v)
+    if np.any(measured & ~np.isfinite(s)):
+        raise _bad_row(
+            _sigma_name(q),
+            s,
+            measured & ~np.isfinite(s),
+            f"is missing where {q} is measured (give sigma on every measured row or on none)",
+        )
+    if np.any(measured & (s <= 0.0)):
+        raise _bad_row(_sigma_name(q), s, measured & (s <= 0.0), "is outside the valid range (0, inf)")
+    return np.where(measured, s, np.nan)
 
 
 def _err(path: str, line: int, column: str, msg: str) -> ValueError:
