@@ -49,8 +49,12 @@ from ._pytree import pytree_dataclass as pytree_dataclass
 from ._quadrature import gauss_legendre as gauss_legendre
 from ._ranges import PARAMETER_RANGES as PARAMETER_RANGES
 from ._ranges import ParameterRange as ParameterRange
+from ._records import finite_or_none as finite_or_none
+from ._records import json_ready as json_ready
+from ._records import true_runs as true_runs
 from ._results import REASONS as REASONS
 from ._results import Reason as Reason
+from ._results import reason_codes as reason_codes
 from ._root import first_root as first_root
 from ._slip_sinkage import sinkage_exponent as sinkage_exponent
 from ._soil import SOIL_3D_FIELDS as SOIL_3D_FIELDS

@@ -94,18 +94,19 @@ def reason_codes(flags: Mapping[str, bool]) -> list[str]:
     """The codes explaining one result, from its :class:`Validity` flags (by field name).
 
     A failed static equilibrium is the root cause: the dynamic solve is then not
-    reported separately. ``braking`` (information) comes last.
+    reported separately. ``braking`` (information) comes last. Flags that a record does
+    not keep count as good (``rigid`` as False: both static codes share one label).
     """
     out = []
     if not flags["static_feasible"]:
-        out.append("static_infeasible_rigid" if flags["rigid"] else "static_infeasible")
+        out.append("static_infeasible_rigid" if flags.get("rigid", False) else "static_infeasible")
     elif not flags["dynamic_found"]:
         out.append("dynamic_not_found")
     if flags["bottomed_out"]:
         out.append("bottomed_out")
     if flags["eta_exceeds_one"]:
         out.append("eta_exceeds_one")
-    if not flags["slip_in_range"]:
+    if not flags.get("slip_in_range", True):
         out.append("slip_out_of_range")
     if not flags.get("params_in_range", True):
         out.append("params_out_of_range")

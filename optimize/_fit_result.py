@@ -80,10 +80,7 @@ class FitResult:
 
     def to_json(self) -> dict:
         """The ``jaxwheel-fit/1`` record (JSON-ready; ``null`` for inf/NaN)."""
-
-        def num(x):
-            x = float(x)
-            return x if math.isfinite(x) else None
+        num = jw.finite_or_none
 
         soil = {name: float(np.asarray(getattr(self.soil, name))) for name in PARAM_NAMES}
         return {

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+
+import jaxwheel as jw
 
 from ._constraints import margins, satisfied
 from ._evaluation import index
@@ -72,7 +73,7 @@ class OptimumResult:
     def to_json(self) -> dict[str, Any]:
         """The ``jaxwheel-optimum/1`` record (JSON-ready: None and non-finite numbers
         become null)."""
-        return _json_ready(
+        return jw.json_ready(
             {
                 "schema": "jaxwheel-optimum/1",
                 "P_w_opt": self.P_w_opt,
@@ -92,16 +93,6 @@ class OptimumResult:
                 "message": self.message,
             }
         )
-
-
-def _json_ready(x):
-    if isinstance(x, dict):
-        return {k: _json_ready(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_ready(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 def scalar_dict(d: Mapping[str, Any]) -> dict:

@@ -46,6 +46,7 @@ from collections.abc import Sequence
 import numpy as np
 import optax
 
+import jaxwheel as jw
 from jaxwheel import Load, ModelOptions, Soil, Wheel
 
 from ._ascent import ascent
@@ -58,23 +59,12 @@ from ._step import default_optimizer
 
 def _runs(ok: np.ndarray, rigid: np.ndarray) -> list[tuple[int, int]]:
     """Maximal index ranges [a, b] of admissible points with one rigidity."""
-    runs, a = [], None
-    for j in range(len(ok)):
-        if ok[j] and a is not None and rigid[j] == rigid[a]:
-            continue
-        if a is not None:
-            runs.append((a, j - 1))
-            a = None
-        if ok[j]:
-            a = j
-    if a is not None:
-        runs.append((a, len(ok) - 1))
-    return runs
+    return jw.true_runs(ok, split_at=rigid)
 
 
 def _spans(x: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
     """The [x_a, x_b] ranges where ``mask`` holds."""
-    return [(float(x[a]), float(x[b])) for a, b in _runs(mask, np.zeros(len(mask), bool))]
+    return [(float(x[a]), float(x[b])) for a, b in jw.true_runs(mask)]
 
 
 def _check_counts(**counts: tuple[int, int]) -> None:

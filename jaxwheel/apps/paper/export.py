@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from pathlib import Path
 
 import jaxwheel as jw
@@ -27,10 +26,7 @@ CONVENTIONS = (
 )
 
 
-def finite_or_none(x) -> float | None:
-    """A finite float, or None (JSON null, empty CSV cell) for NaN / inf."""
-    x = float(x)
-    return x if math.isfinite(x) else None
+finite_or_none = jw.finite_or_none
 
 
 def _csv_number(x) -> str:

@@ -9,19 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
+import jaxwheel as jw
+
 from .study import WheelCase
 
 
 def slip_ranges(slips: np.ndarray, mask: np.ndarray) -> str:
     """'0.20–0.50, 0.70' for the runs of consecutive grid slips where ``mask`` is set."""
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return ""
-    runs, start = [], idx[0]
-    for a, b in zip(idx, np.append(idx[1:], -10), strict=True):
-        if b != a + 1:
-            runs.append((start, a))
-            start = b
+    runs = jw.true_runs(mask)
     return ", ".join(f"{slips[i]:.2f}" if i == k else f"{slips[i]:.2f}–{slips[k]:.2f}" for i, k in runs)
 
 
@@ -74,16 +69,7 @@ def sweep_note(case: WheelCase, slips: np.ndarray, braking: bool, W: float, h: f
 
 
 def lane_reasons(flags: dict, k: int) -> str:
-    """Why slip k of a sweep is not valid ('' when it is), for the CSV ``reasons`` column."""
-    out = []
-    if not flags["static_feasible"][k]:
-        out.append("no static equilibrium")
-    elif not flags["dynamic_found"][k]:
-        out.append("no dynamic sinkage below the axle")
-    if flags["bottomed_out"][k]:
-        out.append("bottomed out")
-    if flags["eta_exceeds_one"][k]:
-        out.append("eta > 1")
-    if flags["braking"][k]:
-        out.append("braking: eta not applicable")
-    return "; ".join(out)
+    """Why slip k of a sweep is not valid ('' when it is), for the CSV ``reasons`` column:
+    the labels of :data:`jaxwheel.REASONS`."""
+    codes = jw.reason_codes({name: bool(v[k]) for name, v in flags.items()})
+    return "; ".join(jw.REASONS[c].label for c in codes)
