@@ -43,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    importlib.import_module("jaxwheel._cache").enable_compilation_cache()  # before any compile
     import jax
 
     jax.config.update("jax_enable_x64", True)

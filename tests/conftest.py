@@ -7,10 +7,13 @@ session-scoped fixtures: JAX compile time dominates the suite on 2 cores.
 from __future__ import annotations
 
 import math
+import os
 
 import jax
 
 jax.config.update("jax_enable_x64", True)
+# The CLI tests call main() in-process: keep its compilation cache out of the user's home.
+os.environ.setdefault("JAXWHEEL_NO_CACHE", "1")
 
 import pytest  # noqa: E402
 

@@ -1,0 +1,64 @@
+"""The CLI's persistent compilation cache (jaxwheel/_cache.py): where it goes, how to
+turn it off, and that the library import leaves JAX's settings alone."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import jax
+import pytest
+
+from jaxwheel import _cache
+
+KEYS = (
+    "jax_compilation_cache_dir",
+    "jax_persistent_cache_min_compile_time_secs",
+    "jax_persistent_cache_min_entry_size_bytes",
+)
+
+
+@pytest.fixture
+def restore_jax_config():
+    saved = {k: getattr(jax.config, k) for k in KEYS}
+    yield
+    for k, v in saved.items():
+        jax.config.update(k, v)
+
+
+def test_cache_goes_to_xdg_cache_home(tmp_path, monkeypatch, restore_jax_config):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv(_cache.NO_CACHE_ENV, raising=False)
+    path = _cache.enable_compilation_cache()
+    assert path == tmp_path / "jaxwheel" and path.is_dir()
+    assert jax.config.jax_compilation_cache_dir == str(path)
+    assert jax.config.jax_persistent_cache_min_compile_time_secs == 0.0
+
+
+def test_cache_defaults_to_home_cache(tmp_path, monkeypatch):
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert _cache.cache_directory() == tmp_path / ".cache" / "jaxwheel"
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/dir")  # not absolute: ignored (XDG spec)
+    assert _cache.cache_directory() == tmp_path / ".cache" / "jaxwheel"
+
+
+@pytest.mark.parametrize("value, off", [("1", True), ("yes", True), ("0", False), ("", False)])
+def test_no_cache_switch(tmp_path, monkeypatch, restore_jax_config, value, off):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setenv(_cache.NO_CACHE_ENV, value)
+    before = jax.config.jax_compilation_cache_dir
+    path = _cache.enable_compilation_cache()
+    assert (path is None) == off
+    assert (jax.config.jax_compilation_cache_dir == before) == off
+
+
+def test_import_sets_no_cache_and_no_x64():
+    code = (
+        "import jax, jaxwheel, sys; "
+        "assert jax.config.jax_compilation_cache_dir is None; "
+        "assert not jax.config.jax_enable_x64; "
+        "assert 'matplotlib' not in sys.modules"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=str(Path(__file__).parents[1]))
