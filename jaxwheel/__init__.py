@@ -47,6 +47,7 @@ from ._ranges import ParameterRange as ParameterRange
 from ._results import REASONS as REASONS
 from ._results import Reason as Reason
 from ._root import first_root as first_root
+from ._root import first_root_newton as first_root_newton
 from ._soil import Soil as Soil
 from ._soil_library import SOILS as SOILS
 from ._soil_library import SoilRecord as SoilRecord

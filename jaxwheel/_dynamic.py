@@ -28,7 +28,7 @@ from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._ranges import in_range
-from ._root import first_root
+from ._root import first_root, first_root_newton
 from ._soil import Soil
 from ._static import StaticState
 from ._stress import contact_geometry
@@ -121,15 +121,15 @@ def solve_dynamic(
     dtype = jnp.result_type(wheel.D)
     slip = jnp.asarray(slip, dtype)
     args = (soil, wheel, load, static, slip)
-    x, found = first_root(
-        _dynamic_residual,
-        options,
-        options.scan_points,
-        options.refine_steps,
-        jnp.zeros((), dtype),
-        jnp.ones((), dtype),
-        args,
-    )
+    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
+    if options.solver == "newton":
+        x, found = first_root_newton(
+            _dynamic_residual, options, options.scan_points, options.newton_steps, zero, one, args
+        )
+    else:
+        x, found = first_root(
+            _dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args
+        )
     g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
     sec = section_forces(g, soil, wheel, options)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W

@@ -31,7 +31,8 @@ import numpy as np
 Residual = Callable[[jax.Array, Any, Any], jax.Array]
 
 
-def _bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, args):
+def _scan(residual, options, scan_points, lo, hi, args):
+    """The first cell [a, b] of a ``scan_points`` scan of [lo, hi] with g(a) < 0 ≤ g(b)."""
     t = jnp.asarray(np.linspace(0.0, 1.0, scan_points), dtype=lo.dtype)
     xs = lo + (hi - lo) * t
     gs = jax.vmap(lambda x: residual(x, args, options))(xs)
@@ -41,7 +42,11 @@ def _bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, ar
     # The root lies in [xs[first-1], xs[first]]; if the very first point is already
     # non-negative the root is lo itself (degenerate bracket).
     i0 = jnp.maximum(first - 1, 0)
-    a, b, ga, gb = xs[i0], xs[first], gs[i0], gs[first]
+    return xs[i0], xs[first], gs[i0], gs[first], found
+
+
+def _bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, args):
+    a, b, ga, gb, found = _scan(residual, options, scan_points, lo, hi, args)
 
     def step(_, state):
         # Illinois (modified regula falsi): keeps the bracket g(a) < 0 <= g(b) and halves
@@ -62,6 +67,43 @@ def _bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, ar
     a, b, ga, gb, _ = jax.lax.fori_loop(0, refine_steps, step, (a, b, ga, gb, jnp.asarray(0)))
     # (The halved residuals are scaled copies; their sizes still rank the two ends.)
     x = jnp.where(jnp.abs(ga) < jnp.abs(gb), a, b)
+    return jnp.where(found, x, hi), found
+
+
+def _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args):
+    a, b, ga, gb, found = _scan(residual, options, scan_points, lo, hi, args)
+    # In the first cell (a = lo) the residual here grows like a power of (x − lo) from
+    # g(lo) (the loads: F ~ u^m at small rut depth, g(lo) = −W), and the root can lie
+    # decades below b; there Newton runs on log(g − g(lo)) against log(x − lo), where a
+    # power law is a straight line, so one step from b lands next to the root. In the
+    # other cells it is plain Newton in x from the secant point of the cell.
+    g_lo = jnp.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
+    first_cell = (a <= lo) & (ga < 0)
+    den = gb - ga
+    secant = b - gb * (b - a) / jnp.where(den > 0, den, 1.0)
+    x0 = jnp.clip(jnp.where(first_cell | ~(den > 0), b, secant), a, b)
+
+    def step(_, state):
+        a, b, x = state
+        g, dg = jax.jvp(lambda x_: residual(x_, args, options), (x,), (jnp.ones_like(x),))
+        up = g >= 0
+        a = jnp.where(up, a, x)
+        b = jnp.where(up, x, b)
+        ok = (dg > 0) & jnp.isfinite(dg) & jnp.isfinite(g)
+        x_lin = x - g / jnp.where(ok, dg, 1.0)
+        # Log-log Newton: ln G = ln(g − g_lo), t = ln(x − lo); dt = −(ln G − ln(−g_lo)) / (d ln G/dt).
+        G = g - g_lo
+        pos = first_cell & ok & (G > 0) & (x > lo)
+        slope = (x - lo) * dg / jnp.where(pos, G, 1.0)
+        dt = -(jnp.log(jnp.where(pos, G, 1.0)) - jnp.log(jnp.where(pos, -g_lo, 1.0))) / slope
+        x_log = lo + (x - lo) * jnp.exp(jnp.clip(dt, -80.0, 80.0))
+        x_new = jnp.where(pos, x_log, x_lin)
+        # Safeguard: a step that leaves the bracket (or has no slope) bisects it. (Closed
+        # bracket: at the root to rounding the step is zero and x is an end.)
+        inside = ok & (x_new >= a) & (x_new <= b)
+        return a, b, jnp.where(inside, x_new, 0.5 * (a + b))
+
+    a, b, x = jax.lax.fori_loop(0, newton_steps, step, (a, b, x0))
     return jnp.where(found, x, hi), found
 
 
@@ -105,3 +147,35 @@ def _first_root_bwd(residual, options, scan_points, refine_steps, saved, cotange
 
 
 first_root.defvjp(_first_root_fwd, _first_root_bwd)
+
+
+@functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3))
+def first_root_newton(
+    residual: Residual,
+    options: Any,
+    scan_points: int,
+    newton_steps: int,
+    lo: jax.Array,
+    hi: jax.Array,
+    args: Any,
+) -> tuple[jax.Array, jax.Array]:
+    """Smallest x in [lo, hi] with residual(x, args, options) = 0, and a found flag.
+
+    Like :func:`first_root` (same bracket scan, same outputs, same implicit VJP), but the
+    cell is refined by ``newton_steps`` safeguarded Newton steps on t = log(x − lo), the
+    derivative from a JVP of the residual, instead of Illinois steps: a step that leaves
+    the bracket (or meets a non-positive slope) bisects it, and every evaluation narrows
+    the bracket, so the root stays the one in the first cell with a sign change. Each step
+    costs one forward-mode evaluation (about 1.5 plain ones), and converges quadratically,
+    so a coarser scan and fewer steps reach the root to rounding (docs/model.md, Solvers).
+    ``lo`` must be finite; the residual differentiable in x.
+    """
+    return _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args)
+
+
+def _first_root_newton_fwd(residual, options, scan_points, newton_steps, lo, hi, args):
+    x, found = _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args)
+    return (x, found), (x, found, lo, hi, args)
+
+
+first_root_newton.defvjp(_first_root_newton_fwd, _first_root_bwd)

@@ -1,0 +1,85 @@
+"""Before/after of the dynamic solver (issue 11), measured in one process.
+
+    python -m benchmarks.solver_compare [--points 10000] [--reps 3]
+
+"before" is ``ModelOptions(solver="illinois", scan_points=32)`` (the earlier 32-point
+scan + 12 Illinois steps, with today's quadrature);
+"after" is ``ModelOptions(solver="newton", scan_points=12)``
+(12-point scan + 5 safeguarded Newton steps with JVP derivatives). Both run on the same
+batch (:func:`benchmarks.cases.batch`), interleaved, best of ``reps``, in float64 and in
+float32 (inputs cast; the library follows the input dtype), beside the SciPy reference
+(a subsample of whole slip rows) and the vectorised NumPy peer (which still runs the
+Illinois solver). Prints a Markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+import numpy as np
+
+import jaxwheel as jw
+
+from . import cases, run
+from . import scipy_reference as spref
+
+BEFORE = jw.ModelOptions(solver="illinois", scan_points=32, refine_steps=12)
+AFTER = jw.ModelOptions(solver="newton", scan_points=12, newton_steps=5)
+
+
+def _evals(o: jw.ModelOptions) -> str:
+    if o.solver == "illinois":
+        return f"{o.scan_points} + {o.refine_steps} + 1 = {o.scan_points + o.refine_steps + 1}"
+    return f"{o.scan_points} + {o.newton_steps} JVP + 1 = {o.scan_points + o.newton_steps + 1}"
+
+
+def _cast(tree, dtype):
+    return jax.tree_util.tree_map(lambda x: np.asarray(x, dtype), tree)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--points", type=int, default=10_000)
+    ap.add_argument("--reps", type=int, default=3)
+    args = ap.parse_args(argv)
+    b = cases.batch(args.points)
+    n = b.n_points
+    fns = {}
+    for dname, dtype in (("float64", np.float64), ("float32", np.float32)):
+        soil, wheel, load = (_cast(x, dtype) for x in (b.soil, b.wheel, b.load))
+        slips = b.slips.astype(dtype)
+        for name, o in (("before", BEFORE), ("after", AFTER)):
+            f = lambda soil=soil, wheel=wheel, load=load, slips=slips, o=o: jax.block_until_ready(  # noqa: E731
+                jw.sweep(soil, wheel, load, slips, o).z
+            )
+            f()  # compile
+            fns[(name, dname)] = f
+    best = {k: float("inf") for k in fns}
+    for _ in range(args.reps):
+        for k, f in fns.items():
+            t0 = time.perf_counter()
+            f()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    npref_opts = cases.ref_options(BEFORE)
+    run._run_numpy(b, npref_opts)
+    t_np = time.perf_counter() - t0
+    rows = run._scipy_rows(b, 40)
+    _, t_sp = run._run_scipy(b, rows, spref.Options())
+    us_sp = t_sp / (rows.size * b.slips.size) * 1e6
+    us_np = t_np / n * 1e6
+    print(f"{n} points; SciPy reference {us_sp:.0f} µs/point ({rows.size * b.slips.size} points), "
+          f"NumPy peer (Illinois, 32 + 12) {us_np:.1f} µs/point")  # fmt: skip
+    print("| solver | residual evaluations per point | dtype | µs/point | × SciPy | × NumPy peer |")
+    print("|---|---|---|---|---|---|")
+    for (name, dname), t in best.items():
+        us = t / n * 1e6
+        o = BEFORE if name == "before" else AFTER
+        print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{us_np / us:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
