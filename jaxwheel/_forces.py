@@ -39,6 +39,7 @@ from ._stress import (
     SINGULAR_END,
     ContactGeometry,
     contact_sections,
+    front_shear_reversal,
     section_stress,
     shear_stress,
     sigma_flat,
@@ -78,30 +79,50 @@ class SectionForces:
         return self.T_front + self.T_flat + self.T_rear
 
 
-#: The arc pieces integrated as one batch, in row order; rows 1 and 2 share σ_r and
-#: eq 11, so one call of :func:`section_stress` serves both.
-_ARC_ROWS = (FRONT_BEYOND_PEAK, FRONT_BEFORE_PEAK, REAR_ARC)
+def _arc_pieces(g, options):
+    """Limits (lo, hi) and clustering of the four arc rows of :func:`_arc_integrals`.
+
+    The sections of :func:`contact_sections`, with the front arc cut once more: at the
+    zero θ_j of the shear displacement (:func:`front_shear_reversal`; braking only),
+    where τ has a second-derivative jump and, for k ≪ rθ_f, a near-step, so that each
+    row's integrand is smooth and Gauss–Legendre converges spectrally on it. Without a
+    reversal the cut falls at the middle of [θ_m', θ_f] (a composite rule, never less
+    exact). Rows: 0 = [p₂, θ_f] (σ_f, nodes clustered at θ_f), 1 = [θ_t, p₁] (σ_r),
+    2 = rear arc (σ_r, clustered at θ_r), 3 = [p₁, p₂] (σ_f when it lies beyond θ_m',
+    else σ_r), with p₁ = min(θ_m', θ_j'), p₂ = max(θ_m', θ_j').
+    """
+    limits = {code: (lo, hi) for code, lo, hi in contact_sections(g)}
+    tm, tf = limits[FRONT_BEYOND_PEAK]
+    theta_j, reverses = front_shear_reversal(g, options)
+    cut = jnp.where(reverses, theta_j, 0.5 * (tm + tf))
+    p1, p2 = jnp.minimum(tm, cut), jnp.maximum(tm, cut)
+    rows = (
+        (p2, tf, SINGULAR_END[FRONT_BEYOND_PEAK]),
+        (limits[FRONT_BEFORE_PEAK][0], p1, SINGULAR_END[FRONT_BEFORE_PEAK]),
+        (*limits[REAR_ARC], SINGULAR_END[REAR_ARC]),
+        (p1, p2, None),
+    )
+    return rows, cut >= tm
 
 
 def _arc_integrals(g, soil, wheel, options):
-    """Per-piece integrals over the three arc pieces, evaluated as one (3, q) batch.
+    """Per-row integrals over the four arc rows of :func:`_arc_pieces`, as one (4, q) batch.
 
-    Rows (:data:`_ARC_ROWS`): 0 = front arc beyond the peak [θ_m', θ_f] (σ_f), 1 = front
-    arc before the peak [θ_t, θ_m'] (σ_r), 2 = rear arc [θ_r', −θ_t] (σ_r), with the
-    limits of :func:`contact_sections`. Row 0 clusters its nodes at θ_f and row 2 at θ_r,
-    where σ falls to zero like (distance)^n. One batch instead of three calls keeps the
-    traced graph (and compile time) small. Returns ∫(τ sinθ + σ cosθ), ∫τ cosθ,
-    ∫σ sinθ, ∫τ, each of shape (3,).
+    One batch instead of four calls keeps the traced graph (and compile time) small;
+    each stress law is evaluated only on its own rows (row 3 takes the law of the side
+    of θ_m' it lies on). Returns ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ, each of
+    shape (4,); rows 0, 1, 3 are the front arc, row 2 the rear arc.
     """
-    limits = {code: (lo, hi) for code, lo, hi in contact_sections(g)}
-    pieces = [section_nodes(*limits[code], options.quad_order, SINGULAR_END[code]) for code in _ARC_ROWS]
+    rows, middle_beyond_peak = _arc_pieces(g, options)
+    pieces = [section_nodes(lo, hi, options.quad_order, end) for lo, hi, end in rows]
     theta = jnp.stack([p[0] for p in pieces])
     w = jnp.stack([p[1] for p in pieces])
-    # Each stress law is evaluated only on its own rows.
-    sig_f, j_f = section_stress(FRONT_BEYOND_PEAK, theta[:1], g, soil, wheel, options)
-    sig_r, j_r = section_stress(FRONT_BEFORE_PEAK, theta[1:], g, soil, wheel, options)
-    sigma = jnp.concatenate([sig_f, sig_r], axis=0)
-    tau = shear_stress(sigma, jnp.concatenate([j_f, j_r], axis=0), soil)
+    sig_f, j_f = section_stress(FRONT_BEYOND_PEAK, theta[0::3], g, soil, wheel, options)  # rows 0, 3
+    sig_r, j_r = section_stress(FRONT_BEFORE_PEAK, theta[1:], g, soil, wheel, options)  # rows 1, 2, 3
+    sig_mid = jnp.where(middle_beyond_peak, sig_f[1], sig_r[2])
+    sigma = jnp.stack([sig_f[0], sig_r[0], sig_r[1], sig_mid])
+    j = jnp.stack([j_f[0], j_r[0], j_r[1], j_f[1]])  # eq 11 on every arc row
+    tau = shear_stress(sigma, j, soil)
     s, c = jnp.sin(theta), jnp.cos(theta)
     return (
         jnp.sum(w * (tau * s + sigma * c), axis=1),
@@ -122,7 +143,7 @@ def section_forces(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelO
     # Front arc: σ_f beyond the peak, σ_r between θ_t and the peak (Table 1, θ_m > θ_t);
     # rear arc θ_r … −θ_t (zero length when λz ≤ δ_t).
     fz, hx, sx, ts = _arc_integrals(g, soil, wheel, options)
-    fp = (fz[0], hx[0], sx[0], ts[0])
+    fp = (fz[0] + fz[3], hx[0] + hx[3], sx[0] + sx[3], ts[0] + ts[3])
     fr = (fz[1], hx[1], sx[1], ts[1])
     rr = (fz[2], hx[2], sx[2], ts[2])
 

@@ -633,12 +633,13 @@ def test_static_solve_returns_the_smallest_root():
     assert float(st_.delta_t) == pytest.approx(r["delta_t"], rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="core: 24-point rule does not resolve tau's sign change inside an arc")
 def test_braking_quadrature_resolves_the_shear_reversal():
     """Braking (s = −0.65), rigid wheel D = 1.41 m, k = 7.8 mm: j changes sign inside the
-    front arc and τ flips over Δθ ≈ k/r ≈ 0.01 rad, between the 24 Gauss points. F_z at
-    the library's own solution is 295.20 N by adaptive quadrature, not W = 293.75 N
-    (quad_order = 400: the two agree to 1e-6)."""
+    front arc and τ flips over Δθ ≈ k/r ≈ 0.01 rad. With one 24-point rule across the
+    reversal F_z at the library's solution was 295.20 N by adaptive quadrature, not
+    W = 293.75 N (once a strict xfail); the arc is now split at the zero of j
+    (``front_shear_reversal``): 3e-7. The boundary layer of width ~k/r beside θ_j
+    still limits it (nodes are not clustered there)."""
     kw = dict(
         c=40973.66,
         phi=0.2609907,
@@ -656,4 +657,4 @@ def test_braking_quadrature_resolves_the_shear_reversal():
     Fz = ref.vertical_force_quad(
         float(p.theta_f[0]), soil_t, kw["lam"], kw["a_0"], kw["a_1"], D, b, 0.0, 0.0, 0.0, s
     )
-    assert Fz == pytest.approx(W, rel=1e-4)
+    assert Fz == pytest.approx(W, rel=1e-6)  # 3e-7 (split at θ_j); once 5e-3
