@@ -30,7 +30,7 @@ from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._ranges import in_range
-from ._root import first_root
+from ._root import first_root, first_root_newton
 from ._slip_sinkage import dynamic_soil
 from ._soil import Soil
 from ._static import StaticState
@@ -157,15 +157,15 @@ def solve_dynamic(
     beta = jnp.asarray(slip_angle, dtype)
     soil = dynamic_soil(soil, slip, options)
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
-    x, found = first_root(
-        _dynamic_residual,
-        options,
-        options.scan_points,
-        options.refine_steps,
-        jnp.zeros((), dtype),
-        jnp.ones((), dtype),
-        args,
-    )
+    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
+    if options.solver == "newton":
+        x, found = first_root_newton(
+            _dynamic_residual, options, options.scan_points, options.newton_steps, zero, one, args
+        )
+    else:
+        x, found = first_root(
+            _dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args
+        )
     g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
     sec, Fy, Mz = _forces(g, soil, wheel, beta, options)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
