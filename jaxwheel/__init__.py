@@ -48,6 +48,7 @@ from ._profile import stress_profile as stress_profile
 from ._pytree import pytree_dataclass as pytree_dataclass
 from ._quadrature import gauss_legendre as gauss_legendre
 from ._ranges import PARAMETER_RANGES as PARAMETER_RANGES
+from ._ranges import TESTED_DOMAIN as TESTED_DOMAIN
 from ._ranges import ParameterRange as ParameterRange
 from ._records import finite_or_none as finite_or_none
 from ._records import json_ready as json_ready

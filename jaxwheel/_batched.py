@@ -24,7 +24,14 @@ import numpy as np
 from jax.typing import ArrayLike
 
 from ._dynamic import Performance, solve_dynamic
-from ._inputs import SLIP_ANGLE_RANGE, cast_tree, common_dtype, prepare_inputs, validate_inputs
+from ._inputs import (
+    SLIP_ANGLE_RANGE,
+    cast_tree,
+    check_numeric,
+    common_dtype,
+    prepare_inputs,
+    validate_inputs,
+)
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._soil import Soil
@@ -191,9 +198,10 @@ def sweep(
     >>> out.DP.shape
     (5,)
     """
+    check_numeric("slip", slip)
     slip = jnp.asarray(slip)
-    if slip.ndim != 1:
-        raise ValueError(f"sweep: slip must be a 1-D vector, got shape {slip.shape}")
+    if slip.ndim != 1 or slip.size == 0:
+        raise ValueError(f"sweep: slip must be a non-empty 1-D vector, got shape {slip.shape}")
     soil, wheel, load, slip = prepare_inputs(soil, wheel, load, slip)
     beta = _slip_angle(slip_angle, slip, options)
     if beta.ndim > 1 or (beta.ndim == 1 and beta.shape != slip.shape):

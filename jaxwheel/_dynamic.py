@@ -29,7 +29,7 @@ from ._lateral import lateral_forces, slip_kinematics
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
-from ._ranges import in_range
+from ._ranges import TESTED_DOMAIN, in_range
 from ._root import first_root, first_root_newton
 from ._slip_sinkage import dynamic_soil
 from ._soil import Soil
@@ -186,6 +186,7 @@ def solve_dynamic(
         slip_in_range=(slip >= -1.0) & (slip <= 1.0),
         braking=~driving,
         params_in_range=in_range(soil, wheel, load),
+        in_tested_domain=in_range(soil, wheel, load, TESTED_DOMAIN),
         slip_angle_in_range=(beta >= -0.5 * jnp.pi) & (beta <= 0.5 * jnp.pi),
     )
     ok = static.feasible & found

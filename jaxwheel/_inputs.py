@@ -17,6 +17,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax.typing import ArrayLike
 
 from ._load import Load
@@ -43,7 +44,24 @@ def validate_inputs(soil: Soil, wheel: Wheel, load: Load, slip: ArrayLike | None
             raise TypeError(f"{arg}: expected a jaxwheel.{cls.__name__}, got {type(obj).__name__}")
     check_eager(soil, wheel, load)
     if slip is not None:
+        check_numeric("slip", slip)
         check_range("", "slip", slip, lo=SLIP_RANGE[0], hi=SLIP_RANGE[1])
+
+
+def check_numeric(name: str, value: Any) -> None:
+    """``TypeError`` unless ``value`` is a number or an array of numbers (not a string).
+
+    A slip given as ``"0.2"`` would otherwise reach ``jnp.asarray`` and fail with numpy's
+    "data type '.2' not understood".
+    """
+    if isinstance(value, (jax.Array, jax.core.Tracer)):
+        return
+    kind = np.asarray(value, dtype=object if isinstance(value, (list, tuple)) else None).dtype.kind
+    texts = isinstance(value, (str, bytes)) or kind in "SUa"
+    if kind == "O":
+        texts = any(isinstance(v, (str, bytes)) for v in np.ravel(np.asarray(value, dtype=object)))
+    if texts:
+        raise TypeError(f"{name} = {value!r} must be a number or an array of numbers, not text")
 
 
 def common_dtype(*trees: Any) -> jnp.dtype:

@@ -108,6 +108,16 @@ PARAMETER_RANGES: tuple[ParameterRange, ...] = (
     _field("Wheel", "b", lo=0.0, lo_open=True, unit="m"),
     _field("Wheel", "P_w", lo=0.0, lo_open=True, unit="Pa", flexible_only=True),
     _field("Wheel", "h", lo=0.0, lo_open=True, unit="m"),
+    # A deformable section deeper than the radius is no wheel (eq 16, bottoming at δ_t = h).
+    ParameterRange(
+        "Wheel",
+        "h/r (deformable height over radius)",
+        lambda xp, s, w, l: w.h / (w.D / 2),
+        lo=0.0,
+        hi=1.0,
+        needs=("wheel",),
+        flexible_only=True,
+    ),
     _field("Wheel", "k_e", lo=0.0),
     _field("Load", "W", lo=0.0, lo_open=True, unit="N"),
     ParameterRange(
@@ -138,6 +148,29 @@ PARAMETER_RANGES: tuple[ParameterRange, ...] = (
         needs=("soil", "wheel"),
         flexible_only=True,
     ),
+)
+
+
+_DEG = math.pi / 180
+
+#: The domain the test suite covers (docs/model.md, "The domain the tests cover": the
+#: ranges of the published soils, Wong's Table 2.3, and the wheels and loads the property
+#: tests draw). Outside it the equations still give numbers, but no test has held them
+#: to an independent reference, and the model's assumptions may not hold (φ = 89.9°
+#: gives tan φ ≈ 600 and a drawbar pull of 120 W): ``Validity.in_tested_domain`` says
+#: so, as information (``valid`` does not depend on it).
+TESTED_DOMAIN: tuple[ParameterRange, ...] = (
+    _field("Soil", "phi", lo=10 * _DEG, hi=45 * _DEG, unit="rad"),
+    _field("Soil", "n", lo=0.5, hi=1.6),
+    _field("Soil", "c", lo=0.0, hi=7e4, unit="Pa"),
+    _field("Soil", "k", lo=5e-3, hi=5e-2, unit="m"),
+    _field("Soil", "lam", lo=0.0, hi=0.5),
+    _field("Soil", "k_c", lo=0.0, hi=1e5, unit="N/m^(n+1)"),
+    _field("Soil", "k_phi", lo=5e4, hi=6e6, unit="N/m^(n+2)"),
+    _field("Wheel", "D", lo=0.05, hi=2.0, unit="m"),
+    ParameterRange("Wheel", "b/D", lambda xp, s, w, l: w.b / w.D, lo=0.1, hi=1.0, needs=("wheel",)),
+    _field("Wheel", "P_w", lo=300.0, hi=1e5, unit="Pa", flexible_only=True),
+    _field("Load", "W", lo=1.0, hi=1e4, unit="N"),
 )
 
 
@@ -207,11 +240,14 @@ def _both_moduli_message(s: Any, w: Any, l: Any, bad: np.ndarray) -> str:
     )
 
 
-def in_range(soil: Any, wheel: Any, load: Any) -> jax.Array:
+def in_range(
+    soil: Any, wheel: Any, load: Any, rows: tuple[ParameterRange, ...] = PARAMETER_RANGES
+) -> jax.Array:
     """Traced counterpart of :func:`check_eager`: True where every quantity is finite and
-    in its range (``Validity.params_in_range``)."""
+    in its range (``Validity.params_in_range``; with ``rows=TESTED_DOMAIN``,
+    ``Validity.in_tested_domain``)."""
     ok = jnp.asarray(True)
-    for row in PARAMETER_RANGES:
+    for row in rows:
         if row.flexible_only and wheel.rigid:
             continue
         v = row.value(jnp, soil, wheel, load)

@@ -67,6 +67,12 @@ _ALL = (
         "slip angle outside [-pi/2, pi/2] rad (traced input)",
     ),
     Reason(
+        "outside_tested_domain",
+        "outside the tested domain",
+        "an input lies outside the domain the tests cover (jaxwheel.TESTED_DOMAIN, docs/model.md)",
+        fault=False,
+    ),
+    Reason(
         "braking",
         "braking: eta not applicable",
         "braking slip: tractive efficiency not applicable",
@@ -112,6 +118,8 @@ def reason_codes(flags: Mapping[str, bool]) -> list[str]:
         out.append("params_out_of_range")
     if not flags.get("slip_angle_in_range", True):
         out.append("slip_angle_out_of_range")
+    if not flags.get("in_tested_domain", True):
+        out.append("outside_tested_domain")
     if flags["braking"]:
         out.append("braking")
     return out

@@ -36,6 +36,9 @@ class Validity:
         params_in_range: every soil, wheel and load field lies in its valid range. Concrete
             input out of range raises eagerly; this flag catches traced input (inside
             jit/vmap/grad), whose numbers are then computed but not valid.
+        in_tested_domain: every input lies in the domain the tests cover
+            (:data:`jaxwheel.TESTED_DOMAIN`, docs/model.md). Information, like ``rigid``:
+            ``valid`` does not depend on it.
         slip_angle_in_range: −π/2 ≤ β ≤ π/2 (the 3-D model; concrete β out of range raises
             eagerly, this flag catches traced β).
     """
@@ -49,6 +52,7 @@ class Validity:
     braking: jax.Array
     params_in_range: jax.Array = True
     slip_angle_in_range: jax.Array = True
+    in_tested_domain: jax.Array = True
 
     @property
     def valid(self) -> jax.Array:
@@ -95,4 +99,5 @@ class Validity:
             braking=jnp.any(self.braking),
             params_in_range=jnp.all(self.params_in_range),
             slip_angle_in_range=jnp.all(self.slip_angle_in_range),
+            in_tested_domain=jnp.all(self.in_tested_domain),
         )
