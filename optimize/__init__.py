@@ -24,6 +24,18 @@ from ._fit import FitOptions as FitOptions
 from ._fit import FitResult as FitResult
 from ._fit import IdentifiabilityWarning as IdentifiabilityWarning
 from ._fit import fit_soil as fit_soil
+from ._fit3d import BOUNDS_3D as BOUNDS_3D
+from ._fit3d import DEFAULT_PARAMS_3D as DEFAULT_PARAMS_3D
+from ._fit3d import RECOMMENDED_OPTIONS_3D as RECOMMENDED_OPTIONS_3D
+from ._fit3d import START_3D as START_3D
+from ._fit3d import Fit3DResult as Fit3DResult
+from ._fit3d import default_optimizer_3d as default_optimizer_3d
+from ._fit3d import fit_3d as fit_3d
+from ._fit3d import start_soil_3d as start_soil_3d
+from ._fit_record import FIT_SCHEMA as FIT_SCHEMA
+from ._fit_record import FittedModel as FittedModel
+from ._fit_record import fitted_model as fitted_model
+from ._fit_record import read_fit as read_fit
 from ._objectives import EtaAtDrawbar as EtaAtDrawbar
 from ._objectives import EtaAtSlip as EtaAtSlip
 from ._objectives import MeanEtaOverBand as MeanEtaOverBand
@@ -31,6 +43,7 @@ from ._objectives import ObjectiveEval as ObjectiveEval
 from ._objectives import eta_at_drawbar as eta_at_drawbar
 from ._objectives import eta_at_slip as eta_at_slip
 from ._objectives import mean_eta_over_band as mean_eta_over_band
+from ._predict import PREDICT_SCHEMA as PREDICT_SCHEMA
 from ._predict import Prediction as Prediction
 from ._predict import predict as predict
 from ._result import OptimumResult as OptimumResult
@@ -39,3 +52,5 @@ from ._search1d import optimal_pressure as optimal_pressure
 from ._step import default_optimizer as default_optimizer
 from ._step import sign_step as sign_step
 from ._synthetic import synthetic_data as synthetic_data
+from ._wheel_json import wheel_from_json as wheel_from_json
+from ._wheel_json import wheel_to_json as wheel_to_json

@@ -14,6 +14,8 @@ import jaxwheel as jw
 
 from ._data import MODEL_FIELD, WheelData
 
+PREDICT_SCHEMA = "jaxwheel-predict/1"
+
 
 @dataclasses.dataclass(frozen=True)
 class Prediction:
@@ -58,6 +60,19 @@ class Prediction:
             out.append(row)
         return out
 
+    def to_json(self) -> dict:
+        """The ``jaxwheel-predict/1`` record: ``rows`` (input order) and ``rms`` per
+        measured quantity (``null`` where no row was usable), with ``n_used`` per
+        quantity, ``n_rows`` and ``n_invalid``."""
+        return {
+            "schema": PREDICT_SCHEMA,
+            "n_rows": int(self.slip.shape[0]),
+            "n_invalid": int((~self.valid).sum()),
+            "rms": {q: _num(v) for q, v in self.rms.items()},
+            "n_used": dict(self.n_used),
+            "rows": self.rows(),
+        }
+
 
 def _num(x) -> float | None:
     return float(x) if np.isfinite(x) else None
@@ -71,7 +86,8 @@ def predict(
     Rows with a slip angle need a 3-D option (``options.lateral``). A row the model cannot
     solve is kept, flagged invalid with its reasons, and left out of the RMS.
 
-    >>> import jaxwheel as jw, optimize
+    >>> import jaxwheel as jw
+    >>> from jaxwheel import optimize
     >>> soil, wheels, load = jw.paper_case()
     >>> d = optimize.WheelData.from_arrays([0.1, 0.3], 49.05, drawbar_N=[2.0, 5.0])
     >>> p = predict(soil, wheels[2], d)
