@@ -76,7 +76,7 @@ def test_unknown_command(capsys):
 
 def test_registered_commands_are_the_known_modules():
     """Every registered sub-command comes from a module listed in COMMANDS, one each."""
-    assert set(SUBCOMMANDS) == {"paper", "optimize-pressure", "fit"}
+    assert set(SUBCOMMANDS) == {"paper", "optimize-pressure", "fit", "predict"}
     modules = {m.__name__ for m in cli.COMMANDS}
     assert len(modules) == len(SUBCOMMANDS)
     for name, sub in SUBCOMMANDS.items():

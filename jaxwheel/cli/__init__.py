@@ -6,7 +6,8 @@ and is listed in :data:`COMMANDS`:
 
 - ``paper`` (:mod:`.paper`): the seed paper's Table 2 study;
 - ``optimize-pressure`` (:mod:`.optimize_pressure`): the wheel pressure of best η;
-- ``fit`` (:mod:`.fit`): soil parameters from single-wheel test data.
+- ``fit`` (:mod:`.fit`): soil parameters from single-wheel test data (2-D or 3-D model);
+- ``predict`` (:mod:`.predict`): a fitted model on data rows.
 
 Options several sub-commands share live in :mod:`._common`. A bad argument or input file
 ends with a one-line message on stderr and exit status 2, never a traceback. The CLI
@@ -18,11 +19,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import fit, optimize_pressure, paper
+from . import fit, optimize_pressure, paper, predict
 from ._common import UsageError as UsageError
 
 #: The sub-command modules, in the order ``--help`` lists them.
-COMMANDS = (paper, optimize_pressure, fit)
+COMMANDS = (paper, optimize_pressure, fit, predict)
 
 
 def build_parser() -> argparse.ArgumentParser:

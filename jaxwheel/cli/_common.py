@@ -38,12 +38,15 @@ def add_torque(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def add_braking_model(parser: argparse.ArgumentParser) -> None:
-    """``--braking-model paper|kinematic``: the reading of eq 11 for s < 0."""
+def add_braking_model(
+    parser: argparse.ArgumentParser, default: str | None = "paper", default_text: str = "paper"
+) -> None:
+    """``--braking-model paper|kinematic``: the reading of eq 11 for s < 0 (``default``
+    None: the sub-command picks one, as ``default_text`` says)."""
     parser.add_argument(
         "--braking-model",
         choices=jw.BRAKING_OPTIONS,
-        default="paper",
+        default=default,
         help="eq 11 for s < 0: 'paper' = factor (1 − s) as printed; 'kinematic' = braked-wheel form, "
-        "s = −1 is a locked wheel (default: paper)",
+        f"s = −1 is a locked wheel (default: {default_text})",
     )

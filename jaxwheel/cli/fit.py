@@ -1,7 +1,8 @@
 """``jaxwheel fit``: soil parameters from a single-wheel test CSV (format: :func:`optimize.read_csv`).
 
-The fit is :func:`optimize.fit_soil`; its text report and figure are
-:func:`jaxwheel.apps.fit_summary.report` and :func:`jaxwheel.apps.fit_summary.plot_fits`.
+``--model 2d`` (default): the fit is :func:`optimize.fit_soil`; its text report and figure
+are :func:`jaxwheel.apps.fit_summary.report` and :func:`jaxwheel.apps.fit_summary.plot_fits`.
+``--model 3d``: the slip-angle model, fitted by :func:`optimize.fit_3d` (:mod:`._fit3d`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import jaxwheel as jw
 from jaxwheel import optimize as opt
 
 from ._common import UsageError, add_braking_model, add_torque
+from ._fit3d import run_3d
 
 _EPILOG = """\
 Units: SI everywhere (m, N, Pa, N·m), except --set phi=DEG in degrees. Parameters:
@@ -29,21 +31,27 @@ sigma_sinkage_m. Empty cell = missing measurement. Test data whose s = -1 is a l
 wheel are read correctly only with --braking-model kinematic.
 A rigid wheel of one width sees k_c and k_phi only as k_c/b + k_phi: fit one of them.
 
+--model 3d fits the slip-angle model (optimize.fit_3d) to rows with slip_angle_deg
+[deg, -90..90] and lateral_N [N] too, with its recommended options (Ishigami lateral
+shear, bulldozing, slip-sinkage, kinematic braking), from optimize.START_3D (or
+--guess-soil), fitting k_phi n c phi k a_0 n_1 unless --params; two more fields:
+  n_1 [-] (slip-sinkage)  gamma [N/m^3] (unit weight, bulldozing)
+
 example:
   jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \\
       --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29 --braking-model kinematic
+  jaxwheel fit data/cmu_smooth_wheel_3d.csv --model 3d --D 0.116 --b 0.05 --rigid \
+      --steps 150 --json fit3d.json
 """
 
 
-def _parse_set(items: list[str]) -> dict[str, float]:
+def _parse_set(items: list[str], names: tuple[str, ...] = opt.PARAM_NAMES) -> dict[str, float]:
     out: dict[str, float] = {}
     for item in items:
         name, sep, value = item.partition("=")
         name = name.strip()
-        if not sep or name not in opt.PARAM_NAMES:
-            raise UsageError(
-                f"--set {item!r}: expected NAME=VALUE with NAME one of {' '.join(opt.PARAM_NAMES)}"
-            )
+        if not sep or name not in names:
+            raise UsageError(f"--set {item!r}: expected NAME=VALUE with NAME one of {' '.join(names)}")
         try:
             v = float(value)
         except ValueError:
@@ -63,6 +71,13 @@ def register(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("data", metavar="DATA.csv", help="test data (format: see below)")
+    p.add_argument(
+        "--model",
+        choices=("2d", "3d"),
+        default="2d",
+        help="'2d': the seed model at slip angle 0 (fit_soil); '3d': the slip-angle model (fit_3d) "
+        "(default: 2d)",
+    )
     p.add_argument("--D", type=float, required=True, help="wheel diameter D [m]")
     p.add_argument("--b", type=float, required=True, help="wheel width b [m]")
     kind = p.add_mutually_exclusive_group(required=True)
@@ -76,13 +91,16 @@ def register(subparsers) -> None:
     p.add_argument(
         "--params",
         nargs="+",
-        default=list(opt.DEFAULT_PARAMS),
+        default=None,
         metavar="NAME",
-        help=f"parameters to fit (default: {' '.join(opt.DEFAULT_PARAMS)}; "
-        f"any of {' '.join(opt.PARAM_NAMES)})",
+        help=f"parameters to fit (default: {' '.join(opt.DEFAULT_PARAMS)}; --model 3d: "
+        f"{' '.join(opt.DEFAULT_PARAMS_3D)}; any of {' '.join(opt.PARAM_NAMES)}, and n_1 gamma for 3d)",
     )
     p.add_argument(
-        "--guess-soil", default="paper", metavar="NAME", help="library soil to start from (default paper)"
+        "--guess-soil",
+        default=None,
+        metavar="NAME",
+        help="library soil to start from (default paper; --model 3d: optimize.START_3D)",
     )
     p.add_argument(
         "--set",
@@ -92,10 +110,13 @@ def register(subparsers) -> None:
         metavar="NAME=VALUE",
         help="fix a parameter that is not fitted, or start a fitted one there (SI; phi in degrees)",
     )
-    add_braking_model(p)
+    add_braking_model(p, default=None, default_text="paper; --model 3d: kinematic")
     add_torque(p)
     p.add_argument(
-        "--starts", type=int, default=opt.FitOptions.n_starts, help="multi-start points (default 6)"
+        "--starts", type=int, default=opt.FitOptions.n_starts, help="multi-start points (2d; default 6)"
+    )
+    p.add_argument(
+        "--steps", type=int, default=150, help="optimiser (Adam) steps of --model 3d (default 150)"
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the start perturbations")
     p.add_argument("--json", metavar="PATH", help="write the result (schema jaxwheel-fit/1)")
@@ -106,6 +127,9 @@ def register(subparsers) -> None:
 
 def build_case(args):
     """Data, wheel, starting soil and options from parsed arguments (ValueError on bad input)."""
+    args.params = list(opt.DEFAULT_PARAMS) if args.params is None else args.params
+    args.guess_soil = "paper" if args.guess_soil is None else args.guess_soil
+    args.braking_model = "paper" if args.braking_model is None else args.braking_model
     for name in args.params:
         if name not in opt.PARAM_NAMES:
             raise UsageError(f"--params: unknown parameter {name!r}; valid: {' '.join(opt.PARAM_NAMES)}")
@@ -126,6 +150,8 @@ def build_case(args):
 def run(args) -> int:
     from jaxwheel.apps.fit_summary import plot_fits, report
 
+    if args.model == "3d":
+        return run_3d(args)
     data, wheel, soil, options, model_options = build_case(args)
     say = (lambda _m: None) if args.quiet else (lambda m: print(f"  {m}", flush=True))
     print(f"jaxwheel fit: {data.n_rows} rows from {args.data}", flush=True)
