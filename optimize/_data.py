@@ -303,6 +303,11 @@ def _cell(path_s: str, i: int, header, name: str, cell: str, load_N: float | Non
             value = float(load_N)
         if value <= 0.0:
             raise _err(path_s, i, col, f"load = {value!r} N is outside the valid range (0, inf) N")
+    elif canon == "slip_angle":
+        if math.isnan(value):
+            raise _err(path_s, i, col, "empty cell: every row needs a slip angle (0 for straight running)")
+        if not -90.0 <= value <= 90.0:
+            raise _err(path_s, i, col, f"slip angle = {value!r} deg is outside the valid range [-90, 90] deg")
     elif canon.startswith("sigma_") and not math.isnan(value) and value <= 0.0:
         raise _err(path_s, i, col, f"sigma = {value!r} is outside the valid range (0, inf)")
     return value

@@ -149,7 +149,8 @@ def _loss_fn(names, base, wheel, options, arrays):
         per_q = jnp.sum(r2, axis=0) / jnp.maximum(jnp.sum(m, axis=0), 1)
         used = jnp.any(mask, axis=0)
         fit = jnp.sum(jnp.where(used, per_q, 0.0)) / jnp.maximum(jnp.sum(used), 1)
-        return fit + INVALID_PENALTY * (1.0 - jnp.mean(ok))
+        solved = jnp.sum(ok.astype(fit.dtype)) / ok.shape[0]  # not jnp.mean: float32 for bool
+        return fit + INVALID_PENALTY * (1.0 - solved)
 
     return loss
 
