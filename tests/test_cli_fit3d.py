@@ -1,0 +1,139 @@
+"""``jaxwheel fit --model 3d`` → ``jaxwheel predict --fit`` end to end on a slice of the
+CMU smooth-wheel data, and the bad inputs of both: one error line, exit status 2,
+nothing written."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jaxwheel import cli
+from jaxwheel import optimize as opt
+
+ROOT = Path(__file__).resolve().parents[1]
+CMU = ROOT / "data" / "cmu_smooth_wheel_3d.csv"
+WHEEL_ARGS = ["--D", "0.116", "--b", "0.05", "--rigid"]
+
+
+def _main(argv, capsys):
+    try:
+        code = cli.main([str(a) for a in argv])
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _one_error_line(err: str, fragment: str) -> None:
+    assert "Traceback" not in err, err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "error:" in lines[0], err
+    assert fragment in lines[0], (fragment, lines[0])
+
+
+@pytest.fixture(scope="module")
+def cmu_slice(tmp_path_factory) -> Path:
+    """Every 24th CMU row (8 rows: slip −1 … 0.9, β = 0 … 90°)."""
+    rows = list(csv.reader(CMU.read_text().splitlines()))
+    path = tmp_path_factory.mktemp("cmu") / "slice.csv"
+    with open(path, "w", newline="") as fh:
+        csv.writer(fh).writerows([rows[0], *rows[1::24]])
+    return path
+
+
+@pytest.fixture(scope="module")
+def fit_json(cmu_slice, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("fit") / "fit3d.json"
+    code = cli.main(["fit", str(cmu_slice), "--model", "3d", *WHEEL_ARGS, "--steps", "3", "--json", str(out)])
+    assert code == 0
+    return out
+
+
+def test_fit_3d_json_then_predict(cmu_slice, fit_json, tmp_path, capsys):
+    record = json.loads(fit_json.read_text())
+    assert record["schema"] == "jaxwheel-fit/1" and record["model"] == "3d"
+    assert list(record["params"]) == list(opt.DEFAULT_PARAMS_3D)
+    assert (
+        record["model_options"]["lateral"] == "ishigami" and record["model_options"]["braking"] == "kinematic"
+    )
+    assert record["wheel"] == {"D": 0.116, "b": 0.05, "rigid": True}
+    out = tmp_path / "predict.json"
+    code, stdout, err = _main(["predict", cmu_slice, "--fit", fit_json, "--json", out], capsys)
+    assert code == 0, err
+    pred = json.loads(out.read_text())
+    data = opt.read_csv(cmu_slice)
+    assert pred["schema"] == "jaxwheel-predict/1" and len(pred["rows"]) == data.n_rows
+    np.testing.assert_array_equal([r["slip"] for r in pred["rows"]], data.slip)
+    np.testing.assert_allclose([r["slip_angle_deg"] for r in pred["rows"]], np.rad2deg(data.slip_angle))
+    assert set(pred["rms"]) == {"drawbar_N", "lateral_N", "sinkage_m"}
+    # The same numbers as the fit reported on its own rows (the model is rebuilt exactly).
+    for q, v in record["rms"].items():
+        assert pred["rms"][q] == pytest.approx(v, rel=1e-12)
+    for row in pred["rows"]:
+        assert ("reasons" in row) == (not row["valid"])
+
+
+def _write(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+BAD_BETA = "slip,slip_angle_deg,load_N,lateral_N\n0.1,45,20,3\n0.2,95,20,3\n"
+BAD_COLUMN = "slip,slip_angle_deg,load_N,lateral_N,yaw_rate\n0.1,45,20,3,1\n"
+
+
+@pytest.mark.parametrize(
+    ("case", "fragment"),
+    [
+        ("beta_fit", "slip angle = 95.0 deg is outside the valid range [-90, 90] deg"),
+        ("beta_predict", "slip angle = 95.0 deg is outside the valid range [-90, 90] deg"),
+        ("column_fit", "unknown column 'yaw_rate'"),
+        ("column_predict", "unknown column 'yaw_rate'"),
+        ("schema", "schema 'jaxwheel-optimum/1' is not 'jaxwheel-fit/1'"),
+        ("not_json", "not a JSON file"),
+        ("missing_fit", "No such file"),
+        ("missing_data_predict", "No such file"),
+        ("missing_data_fit", "No such file"),
+        ("param", "unknown parameter 'n_2'"),
+    ],
+)
+def test_bad_input(case, fragment, cmu_slice, fit_json, tmp_path, capsys):
+    beta = _write(tmp_path, "beta.csv", BAD_BETA)
+    column = _write(tmp_path, "column.csv", BAD_COLUMN)
+    wrong = _write(tmp_path, "wrong.json", '{"schema": "jaxwheel-optimum/1"}')
+    garbage = _write(tmp_path, "garbage.json", "slip,load_N\n")
+    out = tmp_path / "out.json"
+    fit = ["fit", "--model", "3d", *WHEEL_ARGS, "--steps", "1", "--json", out]
+    argv = {
+        "beta_fit": [*fit, beta],
+        "beta_predict": ["predict", beta, "--fit", fit_json, "--json", out],
+        "column_fit": [*fit, column],
+        "column_predict": ["predict", column, "--fit", fit_json, "--json", out],
+        "schema": ["predict", cmu_slice, "--fit", wrong, "--json", out],
+        "not_json": ["predict", cmu_slice, "--fit", garbage, "--json", out],
+        "missing_fit": ["predict", cmu_slice, "--fit", tmp_path / "nope.json", "--json", out],
+        "missing_data_predict": ["predict", tmp_path / "nope.csv", "--fit", fit_json, "--json", out],
+        "missing_data_fit": [*fit, tmp_path / "nope.csv"],
+        "param": [*fit, cmu_slice, "--params", "n_2"],
+    }[case]
+    code, stdout, err = _main(argv, capsys)
+    assert code == 2
+    _one_error_line(err, fragment)
+    assert not out.exists()
+    assert "wrote" not in stdout
+
+
+def test_predict_a_2d_fit_on_3d_rows_is_refused(cmu_slice, fit_json, tmp_path, capsys):
+    record = json.loads(fit_json.read_text())
+    record["model_options"] = {"braking": "kinematic"}
+    record["model"] = "2d"
+    two_d = _write(tmp_path, "fit2d.json", json.dumps(record))
+    out = tmp_path / "out.json"
+    code, _, err = _main(["predict", cmu_slice, "--fit", two_d, "--json", out], capsys)
+    assert code == 2 and not out.exists()
+    _one_error_line(err, "fit of the 2-D model")
