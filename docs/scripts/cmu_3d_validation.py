@@ -11,7 +11,9 @@ Set up before any result was seen, and not changed after:
 - fitted: k_phi, n, c, phi, k, a_0, n_1 (one set per wheel); fixed: k_c = 0, a_1 = 0,
   λ = 0.1, γ = 1.33e3 kg/m³ × 9.81 (upstream's measured density);
 - loss: mean squared residual of drawbar, lateral force and sinkage, each divided by the
-  variance of that quantity on the fitting rows; Adam on unconstrained parameters;
+  variance of that quantity on the fitting rows; Adam on unconstrained parameters
+  (the library's ``optimize.fit_3d``, whose maps are the ranges this study set:
+  n ∈ (0.2, 2.2), n_1 ∈ (0, 0.7));
 - baseline: least squares, per quantity, on the same fitting rows, in the features
   1, s, s², s³, sin β, sin²β, s sin β, s² sin β, cos β, W.
 Prints the held-out RMS of both next to each other; writes docs/img/cmu_3d_{wheel}.png.
@@ -32,9 +34,7 @@ import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
-import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
-import optax  # noqa: E402
 
 import jaxwheel as jw  # noqa: E402
 from jaxwheel import optimize  # noqa: E402
@@ -47,79 +47,10 @@ FIXED = dict(k_c=0.0, a_1=0.0, lam=0.1, gamma=1.33e3 * 9.81)
 START = dict(k_phi=5e5, n=1.0, c=1000.0, phi=math.radians(29.0), k=0.02, a_0=0.4, n_1=0.3)
 
 
-def _sig(u):
-    return 1.0 / (1.0 + jnp.exp(-u))
-
-
-def to_soil(u):
-    p = dict(
-        k_phi=jnp.exp(u[0]),
-        n=2.0 * _sig(u[1]) + 0.2,  # n in (0.2, 2.2); n + n_1 stays below 3
-        c=jnp.exp(u[2]),
-        phi=(math.pi / 2) * _sig(u[3]),
-        k=jnp.exp(u[4]),
-        a_0=_sig(u[5]),
-        n_1=0.7 * _sig(u[6]),
-    )
-    return jw.Soil(**p, **FIXED)
-
-
-def from_start():
-    s = START
-    logit = lambda x: math.log(x / (1 - x))  # noqa: E731
-    return jnp.array(
-        [
-            math.log(s["k_phi"]),
-            logit((s["n"] - 0.2) / 2.0),
-            math.log(s["c"]),
-            logit(s["phi"] / (math.pi / 2)),
-            math.log(s["k"]),
-            logit(s["a_0"]),
-            logit(s["n_1"] / 0.7),
-        ]
-    )
-
-
-def model_rows(u, wheel, W, slip, beta):
-    soil = to_soil(u)
-
-    def one(w, s, b):
-        load = jw.Load(w)
-        st = jw.solve_static(soil, wheel, load, OPTIONS)
-        p = jw.solve_dynamic(soil, wheel, load, st, s, OPTIONS, slip_angle=b)
-        return jnp.stack([p.DP, p.Fy, p.z]), p.valid
-
-    return jax.vmap(one)(W, slip, beta)
-
-
 def fit(wheel, d, steps):
-    W, s, b = (jnp.asarray(x) for x in (d.load_N, d.slip, d.slip_angle))
-    y = np.stack([d.values[q] for q in QUANT], axis=1)
-    scale = jnp.asarray(np.nanvar(y, axis=0))
-    y = jnp.asarray(y)
-
-    def loss(u):
-        out, ok = model_rows(u, wheel, W, s, b)
-        r2 = jnp.where(ok[:, None], (out - y) ** 2, 0.0) / scale
-        return jnp.sum(r2) / (3 * jnp.maximum(jnp.sum(ok), 1)) + 1.0 * (1.0 - jnp.mean(ok))
-
-    opt = optax.adam(0.05)
-    u = from_start()
-    state = opt.init(u)
-
-    @jax.jit
-    def step(u, state):
-        val, g = jax.value_and_grad(loss)(u)
-        g = jnp.where(jnp.isfinite(g), g, 0.0)
-        upd, state = opt.update(g, state)
-        return optax.apply_updates(u, upd), state, val
-
-    best = (np.inf, u)
-    for _ in range(steps):
-        u, state, val = step(u, state)
-        if float(val) < best[0]:
-            best = (float(val), u)
-    return best[1], best[0]
+    """The library's 3-D fit (optimize.fit_3d): same fitted fields, maps, loss and Adam(0.05)."""
+    guess = optimize.start_soil_3d(**START, **FIXED)
+    return optimize.fit_3d(d, wheel, guess, params=tuple(START), options=OPTIONS, steps=steps)
 
 
 def features(d):
@@ -185,8 +116,8 @@ def main() -> None:
         train_mask = np.isin(bdeg, FIT_BETAS)
         train, test = d.select(train_mask), d.select(np.isin(bdeg, HELD_OUT_BETAS))
         wheel = jw.Wheel.rigid_wheel(D, 0.05)
-        u, cost = fit(wheel, train, args.steps)
-        soil = to_soil(u)
+        result = fit(wheel, train, args.steps)
+        soil, cost = result.soil, result.loss
         pred = optimize.predict(soil, wheel, test, OPTIONS)
         fit_pred = optimize.predict(soil, wheel, train, OPTIONS)
         base = baseline(train, test)
