@@ -245,3 +245,17 @@ def test_cli_optimize_pressure(tmp_path, capsys):
     assert "no admissible design" in capsys.readouterr().out
     assert cli.main(argv + ["--bounds", "2000", "1000"]) == 2
     assert "bounds for P_w" in capsys.readouterr().err
+
+
+def test_cli_explains_an_optimum_on_the_power_balance():
+    """An optimum at eta = 1 (torque 'paper', on power_balance) is said to be the model's
+    ceiling, with the tread reading named; other optima get no such note."""
+    from types import SimpleNamespace
+
+    from jaxwheel.cli.optimize_pressure import _power_balance_note
+
+    on_paper = _power_balance_note(SimpleNamespace(active_constraints=("power_balance",), torque="paper"))
+    assert "eta = 1" in on_paper and "--torque tread" in on_paper
+    on_tread = _power_balance_note(SimpleNamespace(active_constraints=("power_balance",), torque="tread"))
+    assert "eta = 1" in on_tread and "--torque tread" not in on_tread
+    assert _power_balance_note(SimpleNamespace(active_constraints=(), torque="paper")) == ""

@@ -242,3 +242,23 @@ def _print_table(res, case, static, elapsed, grid_cost) -> None:
             print(f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, objective {v:.6f}" if np.isfinite(v)
                   else f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, no objective")  # fmt: skip
     print(res.message)
+    note = _power_balance_note(res)
+    if note:
+        print(note)
+
+
+def _power_balance_note(res) -> str:
+    """What an optimum on the power-balance constraint means, said where it is printed."""
+    if "power_balance" not in res.active_constraints:
+        return ""
+    text = (
+        "note: the optimum sits on the power_balance constraint: eta = 1 is the largest efficiency "
+        "the model may report (eta > 1 would create energy), not a 100 % efficient wheel."
+    )
+    if res.torque == "paper":
+        text += (
+            " With torque 'paper' (eq 19 as printed: flat-section shear on the lever r - delta_t) "
+            "eta rises past 1 as the wheel deflects; rerun with `--torque tread` (lever r, "
+            "eta <= 1 by construction) for the physically consistent optimum (docs/model.md)."
+        )
+    return text
