@@ -58,6 +58,11 @@ def test_reverse_gradients_match_central_differences(soil, load, case):
             if wheel.rigid and name in ("P_w", "h", "k_e"):
                 assert np.all(g == 0.0), name  # these do not enter a rigid wheel
                 continue
+            if which == "soil" and name in jw.SOIL_3D_FIELDS:
+                # The 3-D fields (n_1, gamma) sit at 0, on their range's edge, and do not
+                # enter the seed model (slip-sinkage and bulldozing off): exactly zero.
+                assert np.all(g == 0.0), name
+                continue
             fd, x = _fd(fn, soil, wheel, load, which, name)
             # absolute floor: FD round-off ~ 1e-16 |f| / (1e-5 |x|)
             atol = 1e-9 * np.abs(val) / max(abs(x), 1e-12)
