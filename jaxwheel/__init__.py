@@ -25,6 +25,7 @@ from ._dynamic import Performance as Performance
 from ._dynamic import solve_dynamic as solve_dynamic
 from ._forces import SectionForces as SectionForces
 from ._forces import section_forces as section_forces
+from ._grousers import shear_radius as shear_radius
 from ._inputs import cast_tree as cast_tree
 from ._inputs import common_dtype as common_dtype
 from ._inputs import prepare_inputs as prepare_inputs

@@ -25,6 +25,7 @@ import math
 import jax
 import jax.numpy as jnp
 
+from ._grousers import shear_radius
 from ._numerics import safe_pow, shear_mobilisation
 from ._options import ModelOptions
 from ._quadrature import section_nodes
@@ -51,6 +52,6 @@ def bulldozing_force(
     h = safe_pow(h, 1.0)  # depth ≥ 0
     d1, d2 = bulldozing_coefficients(soil.phi)
     r_b = d1 * (soil.c * h + d2 * soil.gamma * h**2 / 2.0)
-    m = shear_mobilisation(r * c_y * (g.theta_f - theta), soil.k)
+    m = shear_mobilisation(shear_radius(wheel) * c_y * (g.theta_f - theta), soil.k)  # j_y of the rim
     dens = r_b * (r - h * jnp.cos(theta)) * m
     return jnp.sum(w * dens), jnp.sum(w * dens * r * jnp.sin(theta))

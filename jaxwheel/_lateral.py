@@ -38,6 +38,7 @@ import jax
 import jax.numpy as jnp
 
 from ._forces import SectionForces
+from ._grousers import shear_radius
 from ._numerics import shear_mobilisation
 from ._options import ModelOptions
 from ._pytree import pytree_dataclass
@@ -83,12 +84,13 @@ def slip_kinematics(slip: jax.Array, beta: jax.Array, options: ModelOptions):
 
 
 def displacement_arc(theta, g: ContactGeometry, wheel: Wheel, kin) -> tuple[jax.Array, jax.Array]:
-    """(j_x, j_y) [m] on the arcs."""
+    """(j_x, j_y) [m] on the arcs (r: the shear radius r_s of :mod:`jaxwheel._grousers`)."""
     a, c_x, c_y = kin
     d_theta = g.theta_f - theta
+    r_s = shear_radius(wheel)
     return (
-        wheel.r * (a * d_theta - c_x * (jnp.sin(g.theta_f) - jnp.sin(theta))),
-        wheel.r * c_y * d_theta,
+        r_s * (a * d_theta - c_x * (jnp.sin(g.theta_f) - jnp.sin(theta))),
+        r_s * c_y * d_theta,
     )
 
 

@@ -46,9 +46,10 @@ class ParameterRange:
         unit: unit of the quantity, for messages.
         needs: which of ``soil``, ``wheel``, ``load`` the value reads.
         flexible_only: the range applies to flexible wheels only.
+        grousers: the range applies to wheels with grousers only (True), without them
+            only (False), or to every wheel (None); ``Wheel.grouser_count`` is static.
         message: for a row whose plain "value outside range" text would mislead, builds
-            the eager error text from the views and the mask of bad elements (open lower
-            bound ``lo`` only).
+            the eager error text from the views and the mask of bad elements.
     """
 
     owner: str
@@ -61,6 +62,7 @@ class ParameterRange:
     unit: str = ""
     needs: tuple[str, ...] = ("soil",)
     flexible_only: bool = False
+    grousers: bool | None = None
     message: Callable[..., str] | None = None
 
 
@@ -109,6 +111,34 @@ PARAMETER_RANGES: tuple[ParameterRange, ...] = (
     _field("Wheel", "P_w", lo=0.0, lo_open=True, unit="Pa", flexible_only=True),
     _field("Wheel", "h", lo=0.0, lo_open=True, unit="m"),
     _field("Wheel", "k_e", lo=0.0),
+    # Grousers (docs/model.md, "Grousers"): a height in (0, r) when the wheel has them
+    # (r_s = r + h_g; a grouser as tall as the rim radius is not a tread), none without.
+    ParameterRange(
+        "Wheel",
+        "grouser_height/r",
+        lambda xp, s, w, l: w.grouser_height / (w.D / 2),
+        lo=0.0,
+        hi=1.0,
+        lo_open=True,
+        hi_open=True,
+        needs=("wheel",),
+        grousers=True,
+        message=lambda s, w, l, bad: _grouser_height_message(w, bad),
+    ),
+    ParameterRange(
+        "Wheel",
+        "grouser_height (no grousers)",
+        lambda xp, s, w, l: w.grouser_height,
+        lo=0.0,
+        hi=0.0,
+        unit="m",
+        needs=("wheel",),
+        grousers=False,
+        message=lambda s, w, l, bad: (
+            f"Wheel.grouser_height = {_fmt(np.broadcast_to(w.grouser_height, bad.shape)[bad])} m "
+            "needs grouser_count > 0; with grouser_count = 0 (no grousers) the valid range is [0, 0] m"
+        ),
+    ),
     _field("Load", "W", lo=0.0, lo_open=True, unit="N"),
     ParameterRange(
         "Soil",
@@ -144,7 +174,19 @@ PARAMETER_RANGES: tuple[ParameterRange, ...] = (
 def _applies(row: ParameterRange, objs: dict[str, Any], rigid: bool | None) -> bool:
     if any(objs.get(name) is None for name in row.needs):
         return False
+    if row.grousers is not None and row.grousers != _has_grousers(objs["wheel"]):
+        return False
     return not (row.flexible_only and rigid is not False)
+
+
+def _has_grousers(wheel: Any) -> bool:
+    return wheel is not None and wheel.grouser_count > 0
+
+
+def _out_of_range(row: ParameterRange, v: np.ndarray) -> np.ndarray:
+    good = (v > row.lo) if row.lo_open else (v >= row.lo)
+    good &= (v < row.hi) if row.hi_open else (v <= row.hi)
+    return ~good
 
 
 class _TracedLeaf(Exception):
@@ -182,7 +224,7 @@ def check_eager(soil: Any = None, wheel: Any = None, load: Any = None) -> None:
         except _TracedLeaf:
             continue
         if row.message is not None:
-            bad = ~(np.asarray(value) > row.lo)
+            bad = _out_of_range(row, np.asarray(value))
             if np.any(bad):
                 raise ValueError(row.message(views["soil"], views["wheel"], views["load"], bad))
             continue
@@ -207,12 +249,23 @@ def _both_moduli_message(s: Any, w: Any, l: Any, bad: np.ndarray) -> str:
     )
 
 
+def _grouser_height_message(w: Any, bad: np.ndarray) -> str:
+    h, r = np.broadcast_arrays(w.grouser_height, np.asarray(w.D) / 2)
+    return (
+        f"Wheel.grouser_height = {_fmt(h[bad])} m is outside the valid range (0, r) = "
+        f"(0, {_fmt(r[bad])}) m with grouser_count = {w._obj.grouser_count} "
+        "(r = D/2; grouser_count = 0 for a smooth wheel)"
+    )
+
+
 def in_range(soil: Any, wheel: Any, load: Any) -> jax.Array:
     """Traced counterpart of :func:`check_eager`: True where every quantity is finite and
     in its range (``Validity.params_in_range``)."""
     ok = jnp.asarray(True)
     for row in PARAMETER_RANGES:
         if row.flexible_only and wheel.rigid:
+            continue
+        if row.grousers is not None and row.grousers != _has_grousers(wheel):
             continue
         v = row.value(jnp, soil, wheel, load)
         good = jnp.isfinite(v)

@@ -28,6 +28,7 @@ import jax
 import jax.numpy as jnp
 
 from ._bekker import bekker_modulus
+from ._grousers import shear_radius
 from ._numerics import safe_div, safe_pow, safe_sqrt, shear_mobilisation
 from ._options import ModelOptions
 from ._pytree import pytree_dataclass
@@ -130,8 +131,9 @@ def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
 
 
 def shear_displacement_arc(theta, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
-    """j(θ) [m] on the arcs (eq 11; braked-wheel form for s < 0 under ``kinematic``)."""
-    r = wheel.r
+    """j(θ) [m] on the arcs (eq 11; braked-wheel form for s < 0 under ``kinematic``);
+    r is the shear radius r_s = r + h_g of a grousered wheel (:mod:`jaxwheel._grousers`)."""
+    r = shear_radius(wheel)
     s = g.slip
     d_theta = g.theta_f - theta
     d_sin = jnp.sin(g.theta_f) - jnp.sin(theta)

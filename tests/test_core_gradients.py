@@ -58,6 +58,11 @@ def test_reverse_gradients_match_central_differences(soil, load, case):
             if wheel.rigid and name in ("P_w", "h", "k_e"):
                 assert np.all(g == 0.0), name  # these do not enter a rigid wheel
                 continue
+            if name == "grouser_height" and wheel.grouser_count == 0:
+                # A smooth wheel does not read it (and it must stay 0 there, so there is
+                # no central difference); tests/test_grousers.py checks it with grousers.
+                assert np.all(g == 0.0), name
+                continue
             fd, x = _fd(fn, soil, wheel, load, which, name)
             # absolute floor: FD round-off ~ 1e-16 |f| / (1e-5 |x|)
             atol = 1e-9 * np.abs(val) / max(abs(x), 1e-12)

@@ -34,6 +34,7 @@ OPTS = {
 
 def _reference(z, soil, wheel, static, s, beta, lateral, braking):
     r, b = float(wheel.D) / 2, float(wheel.b)
+    r_s = r + float(wheel.grouser_height)  # grousers: shear at the tip circle (0 when none)
     c, phi, kc, kphi, n, k, lam = (
         float(getattr(soil, f)) for f in ("c", "phi", "k_c", "k_phi", "n", "k", "lam")
     )
@@ -66,7 +67,7 @@ def _reference(z, soil, wheel, static, s, beta, lateral, braking):
             jx0, jy0 = disp(tt)
             d = r * math.sin(tt) - (r - dt) * math.tan(t)
             return jx0 + (a - cx) * d, jy0 + cy * d
-        return r * (a * (tf - t) - cx * (math.sin(tf) - math.sin(t))), r * cy * (tf - t)
+        return r_s * (a * (tf - t) - cx * (math.sin(tf) - math.sin(t))), r_s * cy * (tf - t)
 
     def taus(t):
         sg = sigma(t)
@@ -105,7 +106,7 @@ def _reference(z, soil, wheel, static, s, beta, lateral, braking):
 
     def bull(t):
         h = r * (math.cos(t) - math.cos(tf))
-        jy = r * cy * (tf - t)
+        jy = r_s * cy * (tf - t)
         return (
             d1
             * (c * h + d2 * gam * h * h / 2)
@@ -142,10 +143,13 @@ def _library_forces(lateral, braking, rigid):
         (True, 0.6, 75.0, "paper"),
         (True, -0.5, -40.0, "kinematic"),
         (False, 0.1, 90.0, "paper"),
+        ("grousers", 0.3, 30.0, "paper"),
     ],
 )
 def test_forces_match_adaptive_quadrature(lateral, rigid, s, beta_deg, braking):
-    wheel = RIGID if rigid else FLEX
+    wheel = RIGID if rigid is True else FLEX
+    if rigid == "grousers":
+        wheel = FLEX.replace(grouser_height=0.005, grouser_count=16)
     st = jw.solve_static(SOIL3, wheel, LOAD)
     z_flat = 0.6 * float(wheel.D) / 2 * 0.1  # a fixed rut depth (6 % of r)
     beta = math.radians(beta_deg)
