@@ -58,6 +58,11 @@ def test_reverse_gradients_match_central_differences(soil, load, case):
             if wheel.rigid and name in ("P_w", "h", "k_e"):
                 assert np.all(g == 0.0), name  # these do not enter a rigid wheel
                 continue
+            if which == "soil" and name in jw.SOIL_3D_FIELDS:
+                # n_1, gamma: the 3-D model's, not read by the seed model (gamma = 0 is its
+                # lower bound, so no central difference); tests/test_lateral.py checks them.
+                assert np.all(g == 0.0), name
+                continue
             if name == "grouser_height" and wheel.grouser_count == 0:
                 # A smooth wheel does not read it (and it must stay 0 there, so there is
                 # no central difference); tests/test_grousers.py checks it with grousers.
