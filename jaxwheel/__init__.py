@@ -49,10 +49,16 @@ from ._profile import stress_profile as stress_profile
 from ._pytree import pytree_dataclass as pytree_dataclass
 from ._quadrature import gauss_legendre as gauss_legendre
 from ._ranges import PARAMETER_RANGES as PARAMETER_RANGES
+from ._ranges import TESTED_DOMAIN as TESTED_DOMAIN
 from ._ranges import ParameterRange as ParameterRange
+from ._records import finite_or_none as finite_or_none
+from ._records import json_ready as json_ready
+from ._records import true_runs as true_runs
 from ._results import REASONS as REASONS
 from ._results import Reason as Reason
+from ._results import reason_codes as reason_codes
 from ._root import first_root as first_root
+from ._root import first_root_newton as first_root_newton
 from ._slip_sinkage import sinkage_exponent as sinkage_exponent
 from ._soil import SOIL_3D_FIELDS as SOIL_3D_FIELDS
 from ._soil import Soil as Soil

@@ -40,6 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``jaxwheel argv``; returns the exit status (0 success, 1 no result, 2 bad input)."""
+    from jaxwheel._cache import enable_compilation_cache
+
+    enable_compilation_cache()  # before any compilation (off with JAXWHEEL_NO_CACHE=1)
     import jax
 
     jax.config.update("jax_enable_x64", True)
