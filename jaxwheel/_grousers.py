@@ -35,7 +35,12 @@ def has_grousers(wheel: Wheel) -> bool:
 
 
 def shear_radius(wheel: Wheel) -> jax.Array:
-    """r_s [m]: the radius at which the rim shears the soil, r + h_g with grousers, else r."""
+    """r_s [m]: the radius at which the rim shears the soil, r + h_g with grousers, else r.
+
+    >>> import jaxwheel as jw
+    >>> round(float(jw.shear_radius(jw.Wheel.rigid_wheel(0.116, 0.05, 0.005, 12))), 6)
+    0.063
+    """
     if has_grousers(wheel):
         return wheel.r + wheel.grouser_height
     return wheel.r
