@@ -20,13 +20,21 @@ def _fields() -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(jw.Wheel) if f.name != "rigid")
 
 
+def _static_ints() -> tuple[str, ...]:
+    """Static integer fields (e.g. ``grouser_count``): written and read as JSON integers."""
+    return tuple(
+        f.name for f in dataclasses.fields(jw.Wheel) if f.metadata.get("static") and f.name != "rigid"
+    )
+
+
 def wheel_to_json(wheel: jw.Wheel) -> dict:
     """The JSON object of a (concrete, scalar) wheel."""
     out = {"D": float(np.asarray(wheel.D)), "b": float(np.asarray(wheel.b)), "rigid": bool(wheel.rigid)}
     for name in _fields():
         if name in ("D", "b") or (wheel.rigid and name in _FLEXIBLE):
             continue
-        out[name] = float(np.asarray(getattr(wheel, name)))
+        value = getattr(wheel, name)
+        out[name] = int(value) if name in _static_ints() else float(np.asarray(value))
     return out
 
 
@@ -48,7 +56,12 @@ def wheel_from_json(obj: dict, where: str = "wheel") -> jw.Wheel:
             continue
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ValueError(f"{where}.{k} = {v!r} is not a number")
-        values[k] = float(v)
+        if k in _static_ints():
+            if not isinstance(v, int):
+                raise ValueError(f"{where}.{k} = {v!r} must be an integer")
+            values[k] = v
+        else:
+            values[k] = float(v)
     if obj["rigid"] is True:
         extra = {k: v for k, v in values.items() if k not in ("D", "b", *_FLEXIBLE)}
         wheel = jw.Wheel.rigid_wheel(values["D"], values["b"])

@@ -137,3 +137,32 @@ def test_predict_a_2d_fit_on_3d_rows_is_refused(cmu_slice, fit_json, tmp_path, c
     code, _, err = _main(["predict", cmu_slice, "--fit", two_d, "--json", out], capsys)
     assert code == 2 and not out.exists()
     _one_error_line(err, "fit of the 2-D model")
+
+
+def test_fit_3d_with_grousers_records_them(cmu_slice, tmp_path, capsys):
+    """--grousers/--grouser-height build the grousered wheel; its record carries them, so
+    `predict --fit` rebuilds the same wheel."""
+    out = tmp_path / "g.json"
+    argv = ["fit", cmu_slice, "--model", "3d", "--D", "0.116", "--b", "0.05", "--rigid"]
+    argv += ["--grousers", "20", "--grouser-height", "0.005", "--steps", "2", "--json", out]
+    code, _, err = _main(argv, capsys)
+    assert code == 0, err
+    wheel = json.loads(out.read_text())["wheel"]
+    assert wheel["grouser_height"] == 0.005 and wheel["grouser_count"] == 20
+    rebuilt = opt.fitted_model(json.loads(out.read_text())).wheel
+    assert float(rebuilt.grouser_height) == 0.005 and rebuilt.grouser_count == 20
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragment"),
+    [
+        (["--model", "3d", "--grousers", "20"], "--grouser-height"),
+        (["--model", "3d", "--grousers", "20", "--grouser-height", "0.07"], "grouser_height"),
+        (["--grousers", "20", "--grouser-height", "0.005"], "--model 3d"),
+    ],
+)
+def test_bad_grouser_arguments(cmu_slice, tmp_path, capsys, extra, fragment):
+    out = tmp_path / "never.json"
+    code, _, err = _main(["fit", cmu_slice, *WHEEL_ARGS, *extra, "--json", out], capsys)
+    assert code == 2 and not out.exists()
+    _one_error_line(err, fragment)

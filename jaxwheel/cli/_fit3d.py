@@ -33,10 +33,16 @@ def _case(args):
         raise UsageError("--plot is not available with --model 3d (docs/scripts/cmu_3d_validation.py plots)")
     if args.steps < 1:
         raise UsageError(f"--steps = {args.steps!r} must be at least 1")
+    grousers = dict(grouser_height=args.grouser_height, grouser_count=args.grousers)
+    if (args.grousers > 0) != (args.grouser_height > 0):
+        raise UsageError(
+            f"--grousers = {args.grousers} and --grouser-height = {args.grouser_height!r} m: "
+            "give both (a count >= 1 and a height in (0, r)) or neither"
+        )
     if args.rigid:
-        wheel = jw.Wheel.rigid_wheel(D=args.D, b=args.b)
+        wheel = jw.Wheel.rigid_wheel(D=args.D, b=args.b, **grousers)
     else:
-        wheel = jw.Wheel(D=args.D, b=args.b, P_w=args.pressure, h=args.h, k_e=args.k_e)
+        wheel = jw.Wheel(D=args.D, b=args.b, P_w=args.pressure, h=args.h, k_e=args.k_e, **grousers)
     data = opt.read_csv(args.data, load_N=args.load)
     soil = opt.start_soil_3d() if args.guess_soil is None else jw.soil_preset(args.guess_soil)
     changes = _parse_set(args.set, tuple(opt.BOUNDS_3D))

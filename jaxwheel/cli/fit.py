@@ -89,6 +89,16 @@ def register(subparsers) -> None:
     p.add_argument("--k-e", type=float, default=7.0, help="flexing parameter k_e [-] (flexible; default 7)")
     p.add_argument("--load", type=float, metavar="N", help="load W [N] for rows without load_N")
     p.add_argument(
+        "--grouser-height",
+        type=float,
+        default=0.0,
+        metavar="M",
+        help="grouser height h_g [m], 0 < h_g < r (--model 3d; r = D/2 is the rim under the grousers)",
+    )
+    p.add_argument(
+        "--grousers", type=int, default=0, metavar="N", help="number of grousers (--model 3d; default none)"
+    )
+    p.add_argument(
         "--params",
         nargs="+",
         default=None,
@@ -152,6 +162,8 @@ def run(args) -> int:
 
     if args.model == "3d":
         return run_3d(args)
+    if args.grousers or args.grouser_height:
+        raise UsageError("--grousers and --grouser-height need --model 3d (the 2-D fit has no grousers)")
     data, wheel, soil, options, model_options = build_case(args)
     say = (lambda _m: None) if args.quiet else (lambda m: print(f"  {m}", flush=True))
     print(f"jaxwheel fit: {data.n_rows} rows from {args.data}", flush=True)
