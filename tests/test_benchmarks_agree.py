@@ -21,6 +21,10 @@ from benchmarks import numpy_reference as npref
 from benchmarks import scipy_reference as spref
 
 SLIPS = np.array([-0.6, -0.2, 0.0, 0.15, 0.5, 0.9])
+#: The NumPy peer runs the same rule and root finder, so it agrees to rounding: measured
+#: (float64) at most 2.8e-14 (DP of "flexible"; 2.2e-14 "braking-kinematic-tread", 5.1e-15
+#: "rigid"), every field. Held to about 10× that, not to the benchmark gate's 1e-6.
+NUMPY_TOLERANCE = 3e-13
 
 CASES = {
     # name: (wheel, options); each compiles one jw.sweep of (2 designs or 1) × 6 slips.
@@ -70,8 +74,8 @@ def test_numpy_reference_agrees(case):
             cases.plain_soil(soil), cases.plain_wheel(wheel), float(load.W), SLIPS, cases.ref_options(options)
         )
     ref = {k: v.reshape(np.shape(out.z)) for k, v in ref.items()}
-    worst = agree.check(f"numpy ({name})", agree.errors(out, ref, float(load.W), 0.1))
-    assert worst < agree.TOLERANCE
+    worst = agree.check(f"numpy ({name})", agree.errors(out, ref, float(load.W), 0.1), tol=NUMPY_TOLERANCE)
+    assert worst < NUMPY_TOLERANCE
 
 
 def test_scipy_reference_static_rigid_cut(soil, load):
