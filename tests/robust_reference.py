@@ -91,7 +91,9 @@ def flexible_static(W, c, phi, k_c, k_phi, n, D, b, P_w, grid=4001):
 # --- dynamic vertical force (eqs 5–13) ------------------------------------------------
 
 
-def _stresses(theta, theta_f, theta_r, theta_m, theta_t, z, delta_t, l_t, slip, soil, D, b, section):
+def _stresses(
+    theta, theta_f, theta_r, theta_m, theta_t, z, delta_t, l_t, slip, soil, D, b, section, braking="paper"
+):
     c, phi, k_c, k_phi, n, k = soil
     r = D / 2
     sigma_m = r**n * (k_c / b + k_phi)
@@ -100,7 +102,10 @@ def _stresses(theta, theta_f, theta_r, theta_m, theta_t, z, delta_t, l_t, slip, 
     else:  # σ_r (Wong–Reece), on the front arc below the peak and on the rear arc
         equiv = theta_f - (theta - theta_r) * (theta_f - theta_m) / (theta_m - theta_r)
         sigma = sigma_m * np.maximum(np.cos(equiv) - np.cos(theta_f), 0.0) ** n
-    j = r * ((theta_f - theta) - (1 - slip) * (np.sin(theta_f) - np.sin(theta)))
+    if braking == "kinematic" and slip < 0:  # docs/model.md: j = r[(1 + s)(θ_f − θ) − (sin θ_f − sin θ)]
+        j = r * ((1 + slip) * (theta_f - theta) - (np.sin(theta_f) - np.sin(theta)))
+    else:
+        j = r * ((theta_f - theta) - (1 - slip) * (np.sin(theta_f) - np.sin(theta)))
     tau = np.sign(j) * (c + sigma * np.tan(phi)) * (1 - np.exp(-np.abs(j) / k))
     return sigma, tau
 
@@ -113,7 +118,7 @@ def contact_angles(theta_f, lam, a_0, a_1, slip, D):
     return z, theta_r, theta_m
 
 
-def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip):
+def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper"):
     """F_z (eq 13), H (eq 14) and R_c (eq 15) [N] at entry angle θ_f, scipy adaptive quadrature.
 
     ``soil`` is (c, φ, k_c, k_φ, n, k). One case at a time (Python floats).
@@ -128,7 +133,7 @@ def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t,
             return 0.0
 
         def f(t):
-            s, tau = _stresses(t, *geo, section)
+            s, tau = _stresses(t, *geo, section, braking)
             if kind == "Fz":
                 return tau * math.sin(t) + s * math.cos(t)
             if kind == "H":
@@ -164,9 +169,11 @@ def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t,
     return out
 
 
-def vertical_force_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip):
-    """F_z [N] (eq 13) at entry angle θ_f by scipy adaptive quadrature (one case)."""
-    return patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip)["Fz"]
+def vertical_force_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper"):
+    """F_z [N] (eq 13) at entry angle θ_f by scipy adaptive quadrature (one case); the
+    shear displacement of ``braking="kinematic"`` for s < 0 on request (F_z has no flat
+    shear term, so only the arcs' j matters)."""
+    return patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking)["Fz"]
 
 
 def _gl(order=64):

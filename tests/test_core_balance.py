@@ -7,12 +7,15 @@ import math
 import jax
 import numpy as np
 import pytest
+import robust_reference as ref
 from scipy import integrate
 
 import jaxwheel as jw
 from jaxwheel._static import static_load
 
 SLIPS = np.array([-1.0, -0.5, 0.0, 0.3, 1.0])
+#: Independent F_z (adaptive quad) at the returned θ_f against W: measured ≤ 1.5e-15.
+FZ_TOL = 1e-10
 
 
 @pytest.mark.parametrize("P_w", [5000.0, 10000.0])
@@ -41,8 +44,30 @@ def test_dynamic_balance_holds(soil, load, wheel_kind, braking):
     }[wheel_kind]
     out = jw.sweep(soil, wheel, load, SLIPS, jw.ModelOptions(braking=braking))
     assert np.all(np.asarray(out.validity.dynamic_found))
-    rel = np.abs(np.asarray(out.Fz) - float(load.W)) / float(load.W)
-    assert np.max(rel) <= 1e-10
+    # F_z at the returned sinkage recomputed independently (tests/robust_reference.py:
+    # adaptive scipy quad of eq 13 at θ_f, not the library's Gauss rule), against W.
+    W = float(load.W)
+    soil_t = tuple(float(getattr(soil, k)) for k in ("c", "phi", "k_c", "k_phi", "n", "k"))
+    rels = []
+    for k, s in enumerate(SLIPS):
+        geo = [
+            float(np.asarray(x)[k])
+            for x in (out.theta_f, out.static.theta_t, out.static.delta_t, out.static.l_t)
+        ]
+        Fz = ref.vertical_force_quad(
+            geo[0],
+            soil_t,
+            float(soil.lam),
+            float(soil.a_0),
+            float(soil.a_1),
+            0.2,
+            0.1,
+            *geo[1:],
+            float(s),
+            braking,
+        )
+        rels.append(abs(Fz - W) / W)
+    assert max(rels) <= FZ_TOL, rels
     # the sinkage is the *smallest* root: F_z − W < 0 on a fine grid below it
     assert np.all(np.asarray(out.z) >= np.asarray(out.static.delta_t))
 

@@ -15,6 +15,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+import robust_reference as ref
 
 import jaxwheel as jw
 
@@ -114,7 +115,15 @@ def test_lane_flags_and_reasons(vmapped, i):
         # Numbers exist exactly where both equilibria exist; elsewhere NaN, explained above.
         assert bool(np.isfinite(value)) == answered, name
     if answered:
-        assert abs(float(p.Fz) - W) <= 1e-8 * W
+        # F_z recomputed at the returned θ_f by adaptive quad (tests/robust_reference.py),
+        # not the library's own residual: measured ≤ 1.3e-15 relative on the lanes reached.
+        soil_t = tuple(float(getattr(SOIL, k)) for k in ("c", "phi", "k_c", "k_phi", "n", "k"))
+        st = p.static
+        Fz = ref.vertical_force_quad(
+            float(p.theta_f), soil_t, float(SOIL.lam), float(SOIL.a_0), float(SOIL.a_1), 0.2, 0.1,
+            float(st.theta_t), float(st.delta_t), float(st.l_t), slip,
+        )  # fmt: skip
+        assert abs(Fz - W) <= 1e-10 * W, (Fz, W)
     # η is reported for driving slips only.
     assert bool(np.isfinite(p.eta)) == (answered and slip >= 0)
     if bool(v.static_feasible):
