@@ -33,6 +33,9 @@ from hypothesis import strategies as st
 import jaxwheel as jw
 
 BATCH = 48
+#: Lanes per example on which the independent F_z quadrature must actually run (seen: 23–48
+#: of 48; the rest lack a dynamic root or have a shear reversal, where it is skipped).
+MIN_QUAD = BATCH // 4
 OPTIONS = jw.ModelOptions()
 # Large examples on purpose: many designs per example share one compiled batched call.
 # No shrinking: each run of a batch costs a batched model call plus the reference, and
@@ -269,6 +272,9 @@ def test_flexible_wheels(designs):
             _check_dynamic_flag(p, soil, wheel, load, slip, i, checked)
     # The draws must exercise the checks, not skip them.
     assert checked["static"] >= BATCH // 2 and checked["dynamic"] >= BATCH // 4, checked
+    # ... and the independent F_z quadrature must run on a stated share of the lanes
+    # (it is skipped on lanes whose shear displacement reverses).
+    assert checked["quad"] >= MIN_QUAD, checked
 
 
 @settings(max_examples=6, **SETTINGS)
@@ -295,6 +301,7 @@ def test_rigid_wheels(designs):
             assert float(p.static.z0[i]) == pytest.approx(z0, rel=1e-12)
             _check_dynamic_flag(p, soil, wheel, load, slip, i, checked)
     assert checked["static"] == BATCH and checked["dynamic"] >= BATCH // 4, checked
+    assert checked["quad"] >= MIN_QUAD, checked
 
 
 def _dp_objective(soil, wheel, load, slip):
