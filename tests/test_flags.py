@@ -28,14 +28,25 @@ LANES = [
     ("valid flexible", 5000.0, 0.05, W_PAPER, 0.3, (1, 1, 0, 0, 1, 0), []),
     ("no static equilibrium", 1250.0, 0.05, W_PAPER, 0.3, (0, 0, 0, 0, 1, 0), ["no static equilibrium"]),
     ("bottomed out, eta > 1", 2500.0, 0.05, W_PAPER, 0.3, (1, 1, 1, 1, 1, 0), ["bottomed out", "eta > 1"]),
-    ("no dynamic equilibrium", 1e6, 0.05, 1200.0, 0.3, (1, 0, 0, 0, 1, 0), ["no dynamic equilibrium"]),
+    # P_w = 1e6 Pa lies above the tested domain (300 Pa–100 kPa): reported as information.
+    (
+        "no dynamic equilibrium",
+        1e6,
+        0.05,
+        1200.0,
+        0.3,
+        (1, 0, 0, 0, 1, 0),
+        ["no dynamic equilibrium", "tests cover"],
+    ),
     ("eta > 1 only", 2500.0, 0.10, W_PAPER, 0.3, (1, 1, 0, 1, 1, 0), ["eta > 1"]),
     ("slip outside [-1, 1]", 5000.0, 0.05, W_PAPER, 1.3, (1, 1, 0, 0, 0, 0), ["slip outside [-1, 1]"]),
     ("braking", 5000.0, 0.05, W_PAPER, -0.4, (1, 1, 0, 0, 1, 1), ["braking slip"]),
     ("valid, nearly rigid", 10000.0, 0.05, W_PAPER, 0.6, (1, 1, 0, 0, 1, 0), []),
-    ("valid, rigid by the 0.5 deg cut", 1e6, 0.05, 600.0, 0.3, (1, 1, 0, 0, 1, 0), []),
+    ("valid, rigid by the 0.5 deg cut", 1e6, 0.05, 600.0, 0.3, (1, 1, 0, 0, 1, 0), ["tests cover"]),
 ]
-VALID = [not any(r for r in reasons if "braking" not in r) for *_, reasons in LANES]
+#: Information only: these reasons do not make a lane invalid.
+INFORMATION = ("braking", "tests cover")
+VALID = [not any(r for r in reasons if not any(i in r for i in INFORMATION)) for *_, reasons in LANES]
 FLAG_NAMES = (
     "static_feasible",
     "dynamic_found",
@@ -75,7 +86,10 @@ def reference():
 
 @pytest.fixture(scope="module")
 def vmapped():
-    return jax.vmap(lambda w, ld, s: jw.performance(SOIL, w, ld, s))(WHEELS, LOADS, jnp.asarray(SLIPS))
+    # Fields left at their scalar defaults (e.g. grouser_height = 0) are not mapped.
+    axes = jax.tree_util.tree_map(lambda x: 0 if np.ndim(x) else None, WHEELS)
+    run = jax.vmap(lambda w, ld, s: jw.performance(SOIL, w, ld, s), in_axes=(axes, 0, 0))
+    return run(WHEELS, LOADS, jnp.asarray(SLIPS))
 
 
 def _numbers(p: jw.Performance) -> dict[str, np.ndarray]:

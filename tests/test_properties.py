@@ -333,7 +333,9 @@ def test_gradients_finite_on_valid_results(designs):
     keep = np.asarray(keep)
     assert np.isfinite(float(value)) and keep.sum() >= 4
     for path, g in jax.tree_util.tree_leaves_with_path(grads):
-        g = np.asarray(g)
+        # Fields left at their scalar default (the 3-D soil fields, grouser_height) get one
+        # gradient summed over the batch: finite as a whole.
+        g = np.broadcast_to(np.asarray(g), keep.shape)
         assert np.all(np.isfinite(g[keep])), (
             jax.tree_util.keystr(path),
             np.flatnonzero(~np.isfinite(g) & keep),
@@ -579,7 +581,7 @@ def test_static_equilibrium_near_max_load_is_found():
         a_0=0.4,
         a_1=0.1,
     )
-    wheel = jw.Wheel(D=0.0775431, b=0.0219480, P_w=55363.24)
+    wheel = jw.Wheel(D=0.0775431, b=0.0219480, P_w=55363.24, h=0.03)  # h < r (h/r ≤ 1)
     r = ref.flexible_static(
         133.0, 1000.0, math.radians(30), 10698.73, 77925.62, 0.919439, 0.0775431, 0.0219480, 55363.24
     )
