@@ -18,12 +18,16 @@ import argparse
 import time
 
 import jax
-import numpy as np
 
-import jaxwheel as jw
+jax.config.update("jax_enable_x64", True)  # the float64 columns (inputs are cast per column)
 
-from . import cases, run
-from . import scipy_reference as spref
+import numpy as np  # noqa: E402
+
+import jaxwheel as jw  # noqa: E402
+
+from . import cases  # noqa: E402
+from . import scipy_reference as spref  # noqa: E402
+from .baselines import run_numpy, run_scipy, scipy_rows  # noqa: E402
 
 BEFORE = jw.ModelOptions(solver="illinois", scan_points=32, refine_steps=12)
 AFTER = jw.ModelOptions(solver="newton", scan_points=12, newton_steps=5)
@@ -64,10 +68,10 @@ def main(argv=None) -> int:
             best[k] = min(best[k], time.perf_counter() - t0)
     t0 = time.perf_counter()
     npref_opts = cases.ref_options(BEFORE)
-    run._run_numpy(b, npref_opts)
+    run_numpy(b, npref_opts)
     t_np = time.perf_counter() - t0
-    rows = run._scipy_rows(b, 40)
-    _, t_sp = run._run_scipy(b, rows, spref.Options())
+    rows = scipy_rows(b, 40)
+    _, t_sp = run_scipy(b, rows, spref.Options())
     us_sp = t_sp / (rows.size * b.slips.size) * 1e6
     us_np = t_np / n * 1e6
     print(f"{n} points; SciPy reference {us_sp:.0f} µs/point ({rows.size * b.slips.size} points), "

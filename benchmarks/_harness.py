@@ -1,0 +1,105 @@
+"""Shared measuring tools of the benchmarks: timers, a compile counter, a child process.
+
+Importing this module turns on float64 in JAX (the benchmarks measure float64 unless a
+case casts its inputs; the library itself never changes that setting).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+import jax
+
+jax.config.update("jax_enable_x64", True)
+
+import numpy as np  # noqa: E402
+
+
+def block(tree):
+    """Wait for every array of ``tree`` (JAX dispatch is asynchronous)."""
+    return jax.block_until_ready(tree)
+
+
+def time_calls(fn, reps: int) -> list[float]:
+    """Wall time of ``reps`` calls of ``fn``, seconds."""
+    out = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def interleaved(fns: dict, reps: int) -> dict[str, dict]:
+    """Best and median of ``reps`` runs of each callable, alternating them (shared load)."""
+    times = {k: [] for k in fns}
+    for _ in range(reps):
+        for k, f in fns.items():
+            times[k] += time_calls(f, 1)
+    return {k: dict(best=min(v), median=statistics.median(v), runs=len(v)) for k, v in times.items()}
+
+
+class CompileCounter(logging.Handler):
+    """Counts JAX's "Finished XLA compilation" log records (jax.log_compiles)."""
+
+    def __init__(self):
+        super().__init__(level=logging.DEBUG)
+        self.count = 0
+
+    def emit(self, record):
+        msg = record.getMessage().lower()
+        if "compil" in msg and "finished" in msg:
+            self.count += 1
+
+
+def compile_counter() -> CompileCounter:
+    """A CompileCounter attached to JAX's logger (remove it with ``release``)."""
+    handler = CompileCounter()
+    logging.getLogger("jax").addHandler(handler)
+    return handler
+
+
+def release(handler: logging.Handler) -> None:
+    logging.getLogger("jax").removeHandler(handler)
+
+
+def machine() -> dict:
+    """CPU model, core count and versions, for the JSON header."""
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return dict(
+        cpu=cpu,
+        cores=os.cpu_count(),
+        python=platform.python_version(),
+        jax=jax.__version__,
+        numpy=np.__version__,
+        platform=platform.platform(),
+    )
+
+
+def child(task: str, args: dict, env_extra: dict | None = None, timeout: float = 1800) -> dict:
+    """Run ``python -m benchmarks._worker task args`` in a fresh process; its JSON line."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([os.getcwd(), env.get("PYTHONPATH", "")])
+    env.update(env_extra or {})
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks._worker", task, json.dumps(args)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+    )
+    if proc.returncode != 0:
+        raise RuntimeError(f"worker {task} {args} failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
