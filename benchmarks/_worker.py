@@ -60,7 +60,12 @@ def memory(points: int, chunk: int | None) -> dict:
             cases.plain_soil(sub.soil), cases.plain_wheel(sub.wheel), np.asarray(sub.load.W), sub.slips
         )
     sel = jax.tree_util.tree_map(lambda x: np.asarray(x)[rows], out)
-    err = agree.check("numpy", agree.errors(sel, ref, np.asarray(sub.load.W), 0.1))
+    # Braking lanes to the looser tolerance: the core splits the arcs at the zero of j(θ),
+    # the NumPy peer does not yet (benchmarks.throughput.numpy_agreement).
+    drive = b.slips >= 0
+    err = agree.check("numpy", agree.errors(sel, ref, np.asarray(sub.load.W), 0.1, None, drive))
+    agree.check("numpy (braking)", agree.errors(sel, ref, np.asarray(sub.load.W), 0.1, None, ~drive),
+                agree.BRAKING_TOLERANCE)  # fmt: skip
     del host
     return dict(
         points=b.n_points,

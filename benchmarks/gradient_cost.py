@@ -49,6 +49,7 @@ def gradients(reps: int, options: jw.ModelOptions | None = None) -> dict:
     """Schema jaxwheel-bench/1, ``gradients`` (float64; ``options`` default ModelOptions())."""
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(W=49.05)
     slips = jnp.linspace(0.05, 0.9, 21)
+    options = jw.ModelOptions() if options is None else options
 
     def eta_sum(soil, wheel):
         return jnp.sum(jw.sweep(soil, wheel, load, slips, options).eta)

@@ -54,9 +54,21 @@ def _numpy_gate(b: cases.Batch, out, opts, chunk) -> tuple[dict, float]:
     t0 = time.perf_counter()
     ref_np = run_numpy(b, opts, chunk)
     t_first = time.perf_counter() - t0
+    return numpy_agreement(b, out, ref_np), t_first
+
+
+def numpy_agreement(b: cases.Batch, out, ref_np: dict) -> dict:
+    """Driving lanes to 1e-6; braking lanes to agree.BRAKING_TOLERANCE, because the core
+    splits the arcs at the zero of j(θ) under braking and the NumPy peer does not yet
+    (they differ by ~1e-6 there; driving lanes agree to ~1e-14)."""
     W = np.asarray(b.load.W, float)
-    err = agree.check("numpy", agree.errors(out, ref_np, W, float(np.asarray(b.wheel.r))))
-    return dict(numpy_max_rel_err=err), t_first
+    r = float(np.asarray(b.wheel.r))
+    drive = b.slips >= 0
+    row = dict(numpy_max_rel_err=agree.check("numpy", agree.errors(out, ref_np, W, r, None, drive)))
+    if (~drive).any():
+        errs = agree.errors(out, ref_np, W, r, None, ~drive)
+        row["numpy_max_rel_err_braking"] = agree.check("numpy (braking lanes)", errs, agree.BRAKING_TOLERANCE)
+    return row
 
 
 def _reps_for(n_points: int, quick: bool, reps: int) -> int:

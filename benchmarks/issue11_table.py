@@ -1,0 +1,201 @@
+"""Issue 11's table in one run: solvers × dtypes at 10⁴ points against both baselines,
+value_and_grad against forward, and the CLI cold and warm against a bare import.
+
+    python -m benchmarks.issue11_table [--reps 2] [--json PATH]
+
+One process (the CLI figures are child processes started from it, see
+:mod:`benchmarks.cli_startup`). Solvers: the default ``ModelOptions()`` (32-point scan +
+12 Illinois steps) and the opt-in ``ModelOptions(solver="newton", scan_points=12)``
+(12-point scan + 5 safeguarded Newton steps with JVP derivatives). Each jaxwheel column
+is gated first: float64 against the SciPy reference (driving lanes 1e-6, braking lanes
+1e-4, as :mod:`benchmarks.throughput`), float32 reported as its largest relative
+difference from float64. The NumPy peer runs the default (Illinois) algorithm only.
+Prints Markdown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import jax
+
+jax.config.update("jax_enable_x64", True)  # before any array exists (also done by _harness)
+
+import numpy as np  # noqa: E402
+
+import jaxwheel as jw  # noqa: E402
+
+from . import agree, cases, cli_startup  # noqa: E402
+from ._harness import block, interleaved  # noqa: E402
+from .baselines import run_numpy, run_scipy, scipy_rows  # noqa: E402
+from .gradient_cost import gradients  # noqa: E402
+from .throughput import numpy_agreement  # noqa: E402
+
+SOLVERS = {
+    "default `ModelOptions()`": jw.ModelOptions(),
+    'Newton `ModelOptions(solver="newton", scan_points=12)`': jw.ModelOptions(
+        solver="newton", scan_points=12
+    ),
+}
+DTYPES = {"float64": np.float64, "float32": np.float32}
+POINTS = 10_000
+SCIPY_POINTS = 100
+
+
+def evaluations(o: jw.ModelOptions) -> int:
+    """Residual (F_z) evaluations per dynamic solve: scan + refinement + the final one."""
+    return o.scan_points + (o.refine_steps if o.solver == "illinois" else o.newton_steps) + 1
+
+
+def _cast(tree, dtype):
+    return jax.tree_util.tree_map(lambda x: np.asarray(x, dtype), tree)
+
+
+def _sweeps(b: cases.Batch) -> tuple[dict, dict]:
+    """Compiled callables per (solver, dtype) and their outputs (first calls)."""
+    fns, outs = {}, {}
+    for sname, o in SOLVERS.items():
+        for dname, dtype in DTYPES.items():
+            soil, wheel, load = (_cast(x, dtype) for x in (b.soil, b.wheel, b.load))
+            slips = b.slips.astype(dtype)
+
+            def f(soil=soil, wheel=wheel, load=load, slips=slips, o=o):
+                return block(jw.sweep(soil, wheel, load, slips, o))
+
+            outs[(sname, dname)] = f()
+            fns[(sname, dname)] = f
+    return fns, outs
+
+
+def _gates(b: cases.Batch, outs: dict, ref_sp: dict, rows) -> dict:
+    """Agreement of each float64 column with SciPy; float32's largest difference from float64."""
+    W = np.asarray(b.load.W, float)[rows]
+    drive = b.slips >= 0
+    gate = {}
+    for (sname, dname), out in outs.items():
+        if dname == "float64":
+            sub = jax.tree_util.tree_map(lambda x: np.asarray(x)[rows], out)
+            e_d = agree.check(f"scipy {sname}", agree.errors(sub, ref_sp, W, 0.1, None, drive))
+            e_b = agree.check(
+                f"scipy {sname} braking",
+                agree.errors(sub, ref_sp, W, 0.1, None, ~drive),
+                agree.BRAKING_TOLERANCE,
+            )
+            gate[(sname, dname)] = f"SciPy {e_d:.0e} / braking {e_b:.0e}"
+        else:
+            f64 = outs[(sname, "float64")]
+            ref = {f: np.asarray(getattr(f64, f)) for f in agree.OUTPUT_FIELDS}
+            ref |= {f: np.asarray(getattr(f64.static, f)) for f in agree.STATIC_FIELDS}
+            f32 = jax.tree_util.tree_map(lambda x: np.asarray(x, float), out)
+            try:
+                errs = agree.errors(f32, ref, np.asarray(b.load.W, float), 0.1)
+            except AssertionError as e:  # NaN in other lanes than float64: say so
+                gate[(sname, dname)] = f"vs float64: {e}"
+                continue
+            worst = max(errs, key=errs.get)
+            gate[(sname, dname)] = f"vs float64 {errs[worst]:.0e} ({worst})"
+    return gate
+
+
+def throughput_table(reps: int) -> dict:
+    b = cases.batch(POINTS)
+    fns, outs = _sweeps(b)
+    rows = scipy_rows(b, SCIPY_POINTS)
+    ref_sp, t_sp = run_scipy(b, rows, cases.ref_options(jw.ModelOptions()))
+    gate = _gates(b, outs, ref_sp, rows)
+    opts = cases.ref_options(jw.ModelOptions())
+    np_err = numpy_agreement(b, outs[(next(iter(SOLVERS)), "float64")], run_numpy(b, opts))
+    del outs
+    fns["numpy"] = lambda: run_numpy(b, opts)
+    t = interleaved(fns, reps)
+    us_sp = t_sp / ref_sp["z"].size * 1e6
+    us_np = t["numpy"]["best"] / b.n_points * 1e6
+    table = []
+    for sname, dname in (k for k in fns if k != "numpy"):
+        us = t[(sname, dname)]["best"] / b.n_points * 1e6
+        n_ev = evaluations(SOLVERS[sname])
+        table.append(
+            dict(
+                solver=sname,
+                dtype=dname,
+                evaluations=n_ev,
+                us_per_point=us,
+                us_per_evaluation=us / n_ev,
+                x_scipy=us_sp / us,
+                x_numpy=us_np / us,
+                agreement=gate[(sname, dname)],
+            )
+        )
+    return dict(
+        points=b.n_points,
+        scipy_points=int(ref_sp["z"].size),
+        scipy_us_per_point=us_sp,
+        numpy_us_per_point=us_np,
+        numpy_max_rel_err=np_err,
+        table=table,
+    )
+
+
+def _markdown_throughput(th: dict) -> str:
+    rows = [
+        "| solver | dtype | residual evaluations per point | µs/point | µs/evaluation"
+        " | × SciPy | × NumPy peer | agreement |",
+        "|---|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in th["table"]:
+        rows.append(
+            f"| {r['solver']} | {r['dtype']} | {r['evaluations']} | {r['us_per_point']:.1f}"
+            f" | {r['us_per_evaluation']:.2f} | ×{r['x_scipy']:.1f} | ×{r['x_numpy']:.2f}"
+            f" | {r['agreement']} |"
+        )
+    return "\n".join(rows)
+
+
+def _markdown_gradients(grads: dict) -> str:
+    rows = [
+        "| solver | forward ms | value_and_grad ms | ratio best | ratio median | FD vs AD max rel |",
+        "|---|---:|---:|---:|---:|---|",
+    ]
+    for sname, g in grads.items():
+        rows.append(
+            f"| {sname} | {g['forward_best_s'] * 1e3:.2f} | {g['value_and_grad_best_s'] * 1e3:.2f}"
+            f" | ×{g['grad_over_forward']:.2f} | ×{g['grad_over_forward_median']:.2f}"
+            f" | {g['fd_vs_ad_max_rel']:.0e} |"
+        )
+    return "\n".join(rows)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.issue11_table")
+    ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--json", metavar="PATH")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    res = dict(load_avg_start=os.getloadavg(), jax=jax.__version__)
+    print(f"load average at start {res['load_avg_start']}", flush=True)
+    res["throughput"] = throughput_table(args.reps)
+    res["load_avg_after_throughput"] = os.getloadavg()
+    print(_markdown_throughput(res["throughput"]), flush=True)
+    res["gradients"] = {s: gradients(max(args.reps, 3), o) for s, o in SOLVERS.items()}
+    print(_markdown_gradients(res["gradients"]), flush=True)
+    res["cli"] = cli_startup.measure(args.reps)
+    print(cli_startup.markdown(res["cli"]), flush=True)
+    res["load_avg_end"] = os.getloadavg()
+    res["wall_s"] = time.perf_counter() - t0
+    th = res["throughput"]
+    print(
+        f"SciPy {th['scipy_us_per_point']:.0f} µs/point ({th['scipy_points']} points),"
+        f" NumPy peer {th['numpy_us_per_point']:.1f} µs/point; wall {res['wall_s']:.0f} s;"
+        f" load average at end {res['load_avg_end']}"
+    )
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(res, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
