@@ -18,17 +18,19 @@ WHEEL_NAMES = ("D", "b", "P_w", "h", "k_e")
 
 
 def _central_differences(fwd, soil, wheel) -> dict[str, float]:
-    """Central differences, one parameter at a time (28 forward passes), relative step."""
+    """Central differences, one parameter at a time (two forward passes each), relative
+    step; one-sided (forward) at a field that is 0 on its lower bound (Soil.n_1, gamma)."""
     grads = {}
     for obj, names, key in ((soil, SOIL_NAMES, "soil"), (wheel, WHEEL_NAMES, "wheel")):
         for name in names:
             x = float(getattr(obj, name))
             h = 1e-6 * max(abs(x), 1e-3)
+            lo = x if x == 0.0 else x - h
             vals = []
-            for xs in (x + h, x - h):
+            for xs in (x + h, lo):
                 moved = obj.replace(**{name: xs})
                 vals.append(float(fwd(moved, wheel) if key == "soil" else fwd(soil, moved)))
-            grads[f"{key}.{name}"] = (vals[0] - vals[1]) / (2 * h)
+            grads[f"{key}.{name}"] = (vals[0] - vals[1]) / (x + h - lo)
     return grads
 
 
@@ -83,7 +85,7 @@ def gradients(reps: int, options: jw.ModelOptions | None = None) -> dict:
     print(
         f"  value_and_grad / forward = {res['grad_over_forward']:.2f}"
         f" (median {res['grad_over_forward_median']:.2f});"
-        f" central FD (28 passes) / value_and_grad = {res['fd_over_grad']:.1f};"
+        f" central FD ({2 * res['parameters']} passes) / value_and_grad = {res['fd_over_grad']:.1f};"
         f" FD vs AD max rel {res['fd_vs_ad_max_rel']:.1e}",
         flush=True,
     )

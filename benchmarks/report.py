@@ -60,7 +60,8 @@ def _gradients(res: dict) -> list[str]:
     return [
         f"### 2. Gradient of Σ η over {g['points']} slips w.r.t. all {g['parameters']} soil and wheel fields",
         "",
-        "| forward | value_and_grad | ratio (best) | ratio (median) | central FD (28 passes)"
+        "| forward | value_and_grad | ratio (best) | ratio (median)"
+        f" | central FD ({2 * g['parameters']} passes)"
         " | FD / grad | max rel. diff FD vs AD |",
         "|---:|---:|---:|---:|---:|---:|---|",
         f"| {g['forward_best_s'] * 1e3:.1f} ms | {g['value_and_grad_best_s'] * 1e3:.1f} ms"
