@@ -10,6 +10,14 @@ of jaxwheel:
 * :mod:`benchmarks.numpy_reference`: vectorised NumPy over points with the same fixed
   Gauss–Legendre rule and the same scan + Illinois refinement as jaxwheel (the fair fast peer).
 
+Modules: :mod:`~benchmarks.run` (the CLI and runner), one per measurement
+(:mod:`~benchmarks.throughput`, :mod:`~benchmarks.gradient_cost`,
+:mod:`~benchmarks.compile_cost`, :mod:`~benchmarks.accuracy`, :mod:`~benchmarks.memory`,
+:mod:`~benchmarks.devices`, :mod:`~benchmarks.cli_startup`), :mod:`~benchmarks.baselines`
+(running the two baselines on a batch), :mod:`~benchmarks._harness` (timers, compile
+counter, child processes), :mod:`~benchmarks.report` (Markdown from the JSON),
+:mod:`~benchmarks.solver_compare` and :mod:`~benchmarks.issue11_table` (issue 11's tables).
+
 Timings are only ever reported as ratios measured in one process; no test asserts a
 speed.
 """
