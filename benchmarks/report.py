@@ -34,8 +34,13 @@ def _throughput_row(r: dict) -> str:
         f" | {r['speedup_vs_scipy']:.2f} | {r['speedup_vs_numpy']:.2f}"
         f" | {_f(r.get('scipy_max_rel_err'), '{:.1e}')}"
         f" / {_f(r.get('scipy_max_rel_err_braking'), '{:.1e}')}"
-        f" | {_f(r.get('numpy_max_rel_err'), '{:.1e}')} |"
+        f" | {_f(r.get('numpy_max_rel_err'), '{:.1e}')}{_braking(r.get('numpy_max_rel_err_braking'))} |"
     )
+
+
+def _braking(err) -> str:
+    """The NumPy peer's braking-lane error, where the run recorded it apart (newer runs)."""
+    return "" if err is None else f" / {err:.1e}"
 
 
 def _throughput(res: dict) -> list[str]:
