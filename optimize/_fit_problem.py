@@ -66,7 +66,10 @@ def _row_wheels(wheels: list[jw.Wheel], counts: list[int], n_pad: int) -> jw.Whe
     rigid = {w.rigid for w in wheels}
     if len(rigid) > 1:
         raise ValueError("fit_soil: all wheels must be rigid or all flexible (the rigid flag is structure)")
-    fields = ("D", "b", "P_w", "h", "k_e")
+    if len({w.grouser_count for w in wheels}) > 1:
+        raise ValueError("fit_soil: all wheels must have the same grouser_count (it is structure)")
+    # Every float field, one value per row (a field left at its scalar default too).
+    fields = tuple(f.name for f in dataclasses.fields(jw.Wheel) if not f.metadata.get("static"))
     cols = {
         f: np.concatenate(
             [np.full(k, float(np.asarray(getattr(w, f)))) for w, k in zip(wheels, counts, strict=True)]
@@ -76,7 +79,7 @@ def _row_wheels(wheels: list[jw.Wheel], counts: list[int], n_pad: int) -> jw.Whe
     dtype = jnp.result_type(float)
     pad = n_pad - sum(counts)
     cols = {f: jnp.asarray(np.concatenate([v, np.full(pad, v[0])]), dtype) for f, v in cols.items()}
-    return jw.Wheel(**cols, rigid=rigid.pop())
+    return jw.Wheel(**cols, rigid=rigid.pop(), grouser_count=wheels[0].grouser_count)
 
 
 def _observations(d: WheelData):
