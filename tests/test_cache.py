@@ -20,11 +20,21 @@ KEYS = (
 
 
 @pytest.fixture
-def restore_jax_config():
-    saved = {k: getattr(jax.config, k) for k in KEYS}
-    yield
-    for k, v in saved.items():
-        jax.config.update(k, v)
+def restore_jax_config(monkeypatch):
+    """Record the cache settings instead of applying them: once JAX's persistent cache is
+    initialised in a process it stays on (resetting the config does not undo it), and the
+    rest of the suite must not write compiled programs into a deleted temp folder."""
+    recorded: dict = {}
+    real_update = jax.config.update
+
+    def update(key, value):
+        if key in KEYS:
+            recorded[key] = value
+        else:
+            real_update(key, value)
+
+    monkeypatch.setattr(jax.config, "update", update)
+    return recorded
 
 
 def test_cache_goes_to_xdg_cache_home(tmp_path, monkeypatch, restore_jax_config):
@@ -32,8 +42,8 @@ def test_cache_goes_to_xdg_cache_home(tmp_path, monkeypatch, restore_jax_config)
     monkeypatch.delenv(_cache.NO_CACHE_ENV, raising=False)
     path = _cache.enable_compilation_cache()
     assert path == tmp_path / "jaxwheel" and path.is_dir()
-    assert jax.config.jax_compilation_cache_dir == str(path)
-    assert jax.config.jax_persistent_cache_min_compile_time_secs == 0.0
+    assert restore_jax_config["jax_compilation_cache_dir"] == str(path)
+    assert restore_jax_config["jax_persistent_cache_min_compile_time_secs"] == 0.0
 
 
 def test_cache_defaults_to_home_cache(tmp_path, monkeypatch):
@@ -48,10 +58,9 @@ def test_cache_defaults_to_home_cache(tmp_path, monkeypatch):
 def test_no_cache_switch(tmp_path, monkeypatch, restore_jax_config, value, off):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.setenv(_cache.NO_CACHE_ENV, value)
-    before = jax.config.jax_compilation_cache_dir
     path = _cache.enable_compilation_cache()
     assert (path is None) == off
-    assert (jax.config.jax_compilation_cache_dir == before) == off
+    assert ("jax_compilation_cache_dir" not in restore_jax_config) == off
 
 
 def test_import_sets_no_cache_and_no_x64():
