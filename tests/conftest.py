@@ -49,3 +49,19 @@ def load():
 
 def deg(x: float) -> float:
     return math.radians(x)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _release_compiled_programs():
+    """Drop JAX's compiled programs after each test module.
+
+    Functions shared within a module stay compiled for its tests; across modules the
+    suite compiles several hundred large programs (3-D forces, Hessians, property
+    batches), and holding all of them made XLA abort while compiling late in a full run
+    on this 2-core, 24 GiB machine (each module alone passes).
+    """
+    yield
+    import gc
+
+    jax.clear_caches()
+    gc.collect()
