@@ -60,7 +60,9 @@ def test_fit_3d_json_then_predict(cmu_slice, fit_json, tmp_path, capsys):
     assert (
         record["model_options"]["lateral"] == "ishigami" and record["model_options"]["braking"] == "kinematic"
     )
-    assert record["wheel"] == {"D": 0.116, "b": 0.05, "rigid": True}
+    # Every wheel field, the grouser ones (none here) included, so predict rebuilds the wheel.
+    smooth = {"grouser_height": 0.0, "grouser_count": 0}
+    assert record["wheel"] == {"D": 0.116, "b": 0.05, "rigid": True, **smooth}
     out = tmp_path / "predict.json"
     code, stdout, err = _main(["predict", cmu_slice, "--fit", fit_json, "--json", out], capsys)
     assert code == 0, err
