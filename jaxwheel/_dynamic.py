@@ -119,6 +119,34 @@ def _dynamic_residual(x, args, options):
     return lateral_forces(g, soil, wheel, beta[0], options).sections.Fz - load.W
 
 
+def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
+    """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (r − δ_t) x⁴), found flag."""
+    dtype = jnp.result_type(wheel.D)
+    args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
+    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
+    if options.solver == "newton":
+        return first_root_newton(
+            _dynamic_residual, options, options.scan_points, options.newton_steps, zero, one, args
+        )
+    return first_root(_dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args)
+
+
+def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds) -> Validity:
+    """The lane's validity record (docs/model.md, "Validity flags")."""
+    return Validity(
+        static_feasible=static.feasible,
+        dynamic_found=found & static.feasible,  # no dynamic state without a static one
+        rigid=static.rigid,
+        bottomed_out=static.bottomed_out,
+        eta_exceeds_one=eta_exceeds & static.feasible & found,
+        slip_in_range=(slip >= -1.0) & (slip <= 1.0),
+        braking=slip < 0,
+        params_in_range=in_range(soil, wheel, load),
+        in_tested_domain=in_range(soil, wheel, load, TESTED_DOMAIN),
+        slip_angle_in_range=(beta >= -0.5 * jnp.pi) & (beta <= 0.5 * jnp.pi),
+    )
+
+
 def solve_dynamic(
     soil: Soil,
     wheel: Wheel,
@@ -156,16 +184,7 @@ def solve_dynamic(
     slip = jnp.asarray(slip, dtype)
     beta = jnp.asarray(slip_angle, dtype)
     soil = dynamic_soil(soil, slip, options)
-    args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
-    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
-    if options.solver == "newton":
-        x, found = first_root_newton(
-            _dynamic_residual, options, options.scan_points, options.newton_steps, zero, one, args
-        )
-    else:
-        x, found = first_root(
-            _dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args
-        )
+    x, found = _solve_rut_variable(soil, wheel, load, static, slip, beta, options)
     g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
     sec, Fy, Mz = _forces(g, soil, wheel, beta, options)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
@@ -177,18 +196,7 @@ def solve_dynamic(
     driving = slip >= 0
     eta_formula = tractive_efficiency(DP, T, slip, wheel.r)
     eta_exceeds = driving & (eta_formula > 1.0)
-    validity = Validity(
-        static_feasible=static.feasible,
-        dynamic_found=found & static.feasible,  # no dynamic state without a static one
-        rigid=static.rigid,
-        bottomed_out=static.bottomed_out,
-        eta_exceeds_one=eta_exceeds & static.feasible & found,
-        slip_in_range=(slip >= -1.0) & (slip <= 1.0),
-        braking=~driving,
-        params_in_range=in_range(soil, wheel, load),
-        in_tested_domain=in_range(soil, wheel, load, TESTED_DOMAIN),
-        slip_angle_in_range=(beta >= -0.5 * jnp.pi) & (beta <= 0.5 * jnp.pi),
-    )
+    validity = _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds)
     ok = static.feasible & found
     nan = jnp.asarray(jnp.nan, dtype)
     m = lambda x: jnp.where(ok, x, nan)  # noqa: E731
