@@ -13,6 +13,8 @@ safety net, a root whose balance |F_z − W| exceeds √ε·W is reported as not
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 
@@ -125,8 +127,19 @@ def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
     zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
     if options.solver == "newton":
+        # Quadrature by need: the scan and the first Newton steps at ``coarse_order``, the
+        # polishing steps (and every reported force) at ``quad_order``.
+        coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
         return first_root_newton(
-            _dynamic_residual, options, options.scan_points, options.newton_steps, zero, one, args
+            _dynamic_residual,
+            options,
+            options.scan_points,
+            options.newton_steps,
+            zero,
+            one,
+            args,
+            coarse,
+            options.coarse_steps,
         )
     return first_root(_dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args)
 

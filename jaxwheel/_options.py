@@ -11,9 +11,9 @@ LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
 #: defaults the model is the seed model; :meth:`ModelOptions.as_dict` omits them there.
 OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
 SOLVER_OPTIONS = ("newton", "illinois")
-#: Options added after the seed model's records were defined: :meth:`ModelOptions.as_dict`
-#: omits them at their defaults, so records of the default model keep their keys.
-_OMIT_AT_DEFAULT = (*OPTIONS_3D, "solver", "newton_steps")
+#: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
+#: records of the seed model keep the keys they always had.
+_OMIT_AT_DEFAULT = (*OPTIONS_3D,)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -28,17 +28,22 @@ class ModelOptions:
             so s = −1 is a locked wheel.
         quad_order: Gauss–Legendre points per contact section (see docs/model.md for the
             convergence study behind the default).
-        solver: refinement of the dynamic solve's scan cell: ``"illinois"`` (bracketed
-            regula falsi, :func:`jaxwheel.first_root`; the default) or ``"newton"``
-            (safeguarded Newton, :func:`jaxwheel.first_root_newton`, opt-in with
-            ``scan_points=12``: 2-3x faster, but see docs/model.md, Solvers, for the one
-            property-test lane it still misses under a fused jit).
+        solver: refinement of the dynamic solve's scan cell: ``"newton"`` (safeguarded
+            Newton with the derivative from a JVP, :func:`jaxwheel.first_root_newton`;
+            the default) or ``"illinois"`` (bracketed regula falsi,
+            :func:`jaxwheel.first_root`, the solver before issue 11; use it with
+            ``scan_points=32``). docs/model.md, Solvers.
         scan_points: points of the dynamic solve's coarse bracket scan before the
             refinement.
+        coarse_order: Gauss–Legendre points per section of the dynamic solve's bracket
+            scan and first ``coarse_steps`` Newton steps with ``solver="newton"`` (they
+            only have to find the cell and come near the root; the last ``newton_steps``
+            steps and every reported force use ``quad_order``).
+        coarse_steps: Newton steps at ``coarse_order`` after the scan.
         refine_steps: Illinois (bracketed regula falsi) steps after a scan (fixed cost
             under vmap): the static solve, and the dynamic one with ``solver="illinois"``.
-        newton_steps: safeguarded Newton steps after the dynamic scan with
-            ``solver="newton"`` (fixed cost under vmap).
+        newton_steps: safeguarded Newton steps at ``quad_order`` that end the dynamic
+            solve with ``solver="newton"`` (fixed cost under vmap).
         lateral: shear law of the 3-D wheel (docs/model.md, "The 3-D wheel"): ``"none"``
             (the seed model: no lateral force, the slip angle must be 0); ``"ishigami"``
             (Ishigami et al. 2007: longitudinal and lateral shear mobilised independently,
@@ -53,13 +58,15 @@ class ModelOptions:
     torque: str = "paper"
     braking: str = "paper"
     quad_order: int = 24
-    solver: str = "illinois"
-    scan_points: int = 32
+    solver: str = "newton"
+    scan_points: int = 12
     refine_steps: int = 12
     lateral: str = "none"
     bulldozing: bool = False
     slip_sinkage: bool = False
-    newton_steps: int = 5
+    newton_steps: int = 2
+    coarse_order: int = 8
+    coarse_steps: int = 6
 
     def __post_init__(self) -> None:
         if self.torque not in TORQUE_OPTIONS:
@@ -77,17 +84,19 @@ class ModelOptions:
             raise ValueError(f"ModelOptions.solver = {self.solver!r}; valid: {SOLVER_OPTIONS}")
         for name, lo in (
             ("quad_order", 2),
+            ("coarse_order", 2),
             ("scan_points", 4),
             ("refine_steps", 2),
             ("newton_steps", 1),
+            ("coarse_steps", 0),
         ):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo or v > 4096:
                 raise ValueError(f"ModelOptions.{name} = {v!r} is outside the valid range [{lo}, 4096]")
 
     def as_dict(self) -> dict:
-        """The options as a dict, without the 3-D and solver options that are at their
-        defaults (so seed-model outputs keep the keys they always had)."""
+        """The options as a dict, without the 3-D options that are at their defaults (so
+        seed-model outputs keep the keys they always had)."""
         out = dataclasses.asdict(self)
         for f in dataclasses.fields(self):
             if f.name in _OMIT_AT_DEFAULT and out[f.name] == f.default:

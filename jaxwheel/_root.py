@@ -70,22 +70,24 @@ def _bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, ar
     return jnp.where(found, x, hi), found
 
 
-def _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args):
-    a, b, ga, gb, found = _scan(residual, options, scan_points, lo, hi, args)
-    # In the first cell (a = lo) the residual here grows like a power of (x − lo) from
-    # g(lo) (the loads: F ~ u^m at small rut depth, g(lo) = −W), and the root can lie
-    # decades below b; there Newton runs on log(g − g(lo)) against log(x − lo), where a
-    # power law is a straight line, so one step from b lands next to the root. In the
-    # other cells it is plain Newton in x from the secant point of the cell.
-    g_lo = jnp.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
-    first_cell = (a <= lo) & (ga < 0)
-    den = gb - ga
-    secant = b - gb * (b - a) / jnp.where(den > 0, den, 1.0)
-    x0 = jnp.clip(jnp.where(first_cell | ~(den > 0), b, secant), a, b)
+def _newton_in_cell(residual, options, steps, a, b, x, lo, g_lo, first_cell, args):
+    """``steps`` safeguarded Newton steps from x in the bracket [a, b]; the estimate.
+
+    Every evaluation narrows the bracket (g < 0: new lower end; g ≥ 0: new upper end); a
+    step that leaves it, or meets a non-positive slope, bisects it instead. In the first
+    cell (``first_cell``: a = lo) the step is Newton on ln(g − g_lo) against ln(x − lo).
+    Returns the last Newton step, or the best evaluated iterate when the last step was
+    a bisection (so a late fallback cannot throw a converged root away).
+    """
+    # Slack of a few ulps for the bracket test: at the root to rounding a Newton step can
+    # land an ulp outside the closed bracket, and must not turn into a bisection there.
+    slack = 4 * jnp.finfo(x.dtype).eps * (jnp.abs(a) + jnp.abs(b))
 
     def step(_, state):
-        a, b, x = state
+        a, b, x, best_x, best_g, _ = state
         g, dg = jax.jvp(lambda x_: residual(x_, args, options), (x,), (jnp.ones_like(x),))
+        better = jnp.abs(g) < best_g  # False for a NaN g
+        best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
         up = g >= 0
         a = jnp.where(up, a, x)
         b = jnp.where(up, x, b)
@@ -98,12 +100,41 @@ def _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, ar
         dt = -(jnp.log(jnp.where(pos, G, 1.0)) - jnp.log(jnp.where(pos, -g_lo, 1.0))) / slope
         x_log = lo + (x - lo) * jnp.exp(jnp.clip(dt, -80.0, 80.0))
         x_new = jnp.where(pos, x_log, x_lin)
-        # Safeguard: a step that leaves the bracket (or has no slope) bisects it. (Closed
-        # bracket: at the root to rounding the step is zero and x is an end.)
-        inside = ok & (x_new >= a) & (x_new <= b)
-        return a, b, jnp.where(inside, x_new, 0.5 * (a + b))
+        inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
+        x_next = jnp.where(inside, jnp.clip(x_new, a, b), 0.5 * (a + b))
+        return a, b, x_next, best_x, best_g, inside
 
-    a, b, x = jax.lax.fori_loop(0, newton_steps, step, (a, b, x0))
+    inf = jnp.asarray(jnp.inf, x.dtype)
+    state = (a, b, x, x, inf, jnp.asarray(True))
+    _, _, x, best_x, best_g, newton = jax.lax.fori_loop(0, steps, step, state)
+    return jnp.where(newton | ~jnp.isfinite(best_g), x, best_x)
+
+
+def _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args, coarse=None, coarse_steps=0):
+    # Two stages when ``coarse`` is given: the scan and ``coarse_steps`` Newton steps on a
+    # cheaper residual (e.g. a lower quadrature order) find the cell and the root of that
+    # residual; ``newton_steps`` steps on the residual itself then polish it, bracketed by
+    # the scan cell widened by 1e-3 of a cell each side (the cheap residual may put a root
+    # next to a scan point on the wrong side of it).
+    cheap = options if coarse is None else coarse
+    a, b, ga, gb, found = _scan(residual, cheap, scan_points, lo, hi, args)
+    # In the first cell (a = lo) the residual here grows like a power of (x − lo) from
+    # g(lo) (the loads: F ~ u^m at small rut depth, g(lo) = −W), and the root can lie
+    # decades below b; there Newton runs on log(g − g(lo)) against log(x − lo), where a
+    # power law is a straight line, so one step from b lands next to the root. In the
+    # other cells it is plain Newton in x from the secant point of the cell.
+    g_lo = jnp.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
+    first_cell = (a <= lo) & (ga < 0)
+    den = gb - ga
+    secant = b - gb * (b - a) / jnp.where(den > 0, den, 1.0)
+    x = jnp.clip(jnp.where(first_cell | ~(den > 0), b, secant), a, b)
+    if coarse_steps:
+        x = _newton_in_cell(residual, cheap, coarse_steps, a, b, x, lo, g_lo, first_cell, args)
+    if coarse is not None:
+        pad = 1e-3 * (hi - lo) / (scan_points - 1)
+        a = jnp.where(a > lo, jnp.maximum(a - pad, lo), a)
+        b = jnp.minimum(b + pad, hi)
+    x = _newton_in_cell(residual, options, newton_steps, a, b, x, lo, g_lo, first_cell, args)
     return jnp.where(found, x, hi), found
 
 
@@ -149,7 +180,7 @@ def _first_root_bwd(residual, options, scan_points, refine_steps, saved, cotange
 first_root.defvjp(_first_root_fwd, _first_root_bwd)
 
 
-@functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3))
+@functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3, 7, 8))
 def first_root_newton(
     residual: Residual,
     options: Any,
@@ -158,24 +189,36 @@ def first_root_newton(
     lo: jax.Array,
     hi: jax.Array,
     args: Any,
+    coarse: Any = None,
+    coarse_steps: int = 0,
 ) -> tuple[jax.Array, jax.Array]:
     """Smallest x in [lo, hi] with residual(x, args, options) = 0, and a found flag.
 
     Like :func:`first_root` (same bracket scan, same outputs, same implicit VJP), but the
-    cell is refined by ``newton_steps`` safeguarded Newton steps on t = log(x − lo), the
-    derivative from a JVP of the residual, instead of Illinois steps: a step that leaves
-    the bracket (or meets a non-positive slope) bisects it, and every evaluation narrows
-    the bracket, so the root stays the one in the first cell with a sign change. Each step
-    costs one forward-mode evaluation (about 1.5 plain ones), and converges quadratically,
-    so a coarser scan and fewer steps reach the root to rounding (docs/model.md, Solvers).
-    ``lo`` must be finite; the residual differentiable in x.
+    cell is refined by safeguarded Newton steps, the derivative from a JVP of the
+    residual, instead of Illinois steps: a step that leaves the bracket (or meets a
+    non-positive slope) bisects it, and every evaluation narrows the bracket, so the root
+    stays the one in the first cell with a sign change. In the first cell, where the
+    residual grows like a power of x − lo, the step is Newton on log(g − g(lo)) against
+    log(x − lo). Each step costs one forward-mode evaluation (about 1.2 plain ones) and
+    converges quadratically (docs/model.md, Solvers).
+
+    ``coarse``, if given, is passed to the residual instead of ``options`` for the scan
+    and ``coarse_steps`` Newton steps (a cheaper residual, e.g. a lower quadrature order,
+    that only has to find the cell and come close to the root); ``newton_steps`` steps on
+    the residual with ``options`` then polish the root, bracketed by the scan cell widened
+    by 1e-3 of a cell each side. ``lo`` must be finite; the residual differentiable in x.
     """
-    return _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args)
+    return _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps)
 
 
-def _first_root_newton_fwd(residual, options, scan_points, newton_steps, lo, hi, args):
-    x, found = _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args)
+def _first_root_newton_fwd(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps):
+    x, found = _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps)
     return (x, found), (x, found, lo, hi, args)
 
 
-first_root_newton.defvjp(_first_root_newton_fwd, _first_root_bwd)
+def _first_root_newton_bwd(residual, options, scan_points, newton_steps, coarse, coarse_steps, saved, cotangents):
+    return _first_root_bwd(residual, options, scan_points, newton_steps, saved, cotangents)
+
+
+first_root_newton.defvjp(_first_root_newton_fwd, _first_root_newton_bwd)
