@@ -1,7 +1,11 @@
 """Linearised inference at a fit's optimum: covariance and what the data cannot tell apart.
 
 Cov(θ) = (J_θᵀ W J_θ)⁻¹ with J_θ the Jacobian with respect to the physical parameters
-(Gauss–Newton; linearised, so the standard errors are first-order). Directions the data
+(Gauss–Newton; linearised, so the standard errors are first-order). A fit whose weights
+W are not the inverse noise variances Σ⁻¹ (the 3-D fit weighs each quantity by its data
+variance) passes ``meat`` = diag(WΣ) and gets the sandwich
+Cov(θ) = A⁻¹ (J_θᵀ W Σ W J_θ) A⁻¹, A = J_θᵀ W J_θ, which is the same formula when
+W = Σ⁻¹ (Seber & Wild 1989, "Nonlinear regression", §2.1.4). Directions the data
 do not determine (JᵀWJ singular or ill-conditioned after scaling to unit diagonal; a
 parameter with no effect; |correlation| above ``corr_warn``) are named in plain words;
 parameters on a null direction get an infinite standard error, never a made-up number.
@@ -37,9 +41,9 @@ def _dead_columns(names, d, base_cols):
 
 
 def _scaled_inverse(names, A, d, live, opts, infinite, flagged, notes):
-    """Covariance of the live parameters from the eigen-decomposition of JᵀWJ scaled to
-    unit diagonal; null and weak directions named (``infinite``, ``flagged``, ``notes``
-    are updated)."""
+    """Pseudo-inverse of JᵀWJ on the live parameters from the eigen-decomposition of JᵀWJ
+    scaled to unit diagonal; null and weak directions named (``infinite``, ``flagged``,
+    ``notes`` are updated)."""
     dl = d[live]
     C = A[np.ix_(live, live)] / np.outer(dl, dl)
     lam, V = np.linalg.eigh(C)
@@ -98,22 +102,48 @@ def _value_notes(names, stderr, corr, values, opts, flagged, notes):
                 )
 
 
-def identifiability(names, Jp, vec, base, opts):
+def scaled_condition(Jp) -> float:
+    """Condition number λ_max/λ_min of JᵀWJ scaled to unit diagonal (the correlation-form
+    curvature, free of the parameters' units); ``inf`` when a column of J is zero or the
+    scaled matrix is singular. ``Jp`` is W^½ J_θ (m, p)."""
+    A = Jp.T @ Jp
+    d = np.sqrt(np.diag(A))
+    if not np.all(d > 0):
+        return float("inf")
+    lam = np.linalg.eigvalsh(A / np.outer(d, d))
+    return float(lam[-1] / lam[0]) if lam[0] > 0 else float("inf")
+
+
+def identifiability(names, Jp, vec, base, opts, *, fields=PARAM_NAMES, meat=None):
     """Covariance from JᵀWJ (physical params), with a null-space and correlation analysis.
+
+    Args:
+        names: the fitted parameters (columns of ``Jp``).
+        Jp: W^½ J_θ, the weighted residuals' Jacobian (m, p).
+        vec, base: values at the optimum and at the start, indexed as ``fields``.
+        opts: ``null_tol``, ``cond_warn``, ``corr_warn`` (:class:`FitOptions`).
+        fields: the names of the entries of ``vec`` and ``base`` (default the 2-D soil
+            vector :data:`PARAM_NAMES`).
+        meat: per-residual w_i σ_i² (m,) for the sandwich covariance; ``None`` when the
+            weights are the inverse noise variances (w_i σ_i² = 1).
 
     Returns (stderr, correlation, covariance, flagged names, notes).
     """
     p = len(names)
     A = Jp.T @ Jp
     d = np.sqrt(np.diag(A))
-    cols = [PARAM_NAMES.index(n) for n in names]
+    cols = [list(fields).index(n) for n in names]
     dead, notes = _dead_columns(names, d, base[cols])
     flagged: set[str] = {names[j] for j in np.flatnonzero(dead)}
     infinite = dead.copy()
     live = np.flatnonzero(~dead)
     cov = np.full((p, p), np.nan)
     if live.size:
-        cov[np.ix_(live, live)] = _scaled_inverse(names, A, d, live, opts, infinite, flagged, notes)
+        inv = _scaled_inverse(names, A, d, live, opts, infinite, flagged, notes)
+        if meat is not None:  # the sandwich A⁻¹ B A⁻¹, B = (J W^½)ᵀ diag(wσ²) (W^½ J)
+            Jl = Jp[:, live]
+            inv = inv @ ((Jl * meat[:, None]).T @ Jl) @ inv
+        cov[np.ix_(live, live)] = inv
     stderr, corr = _stderr_and_correlation(cov, infinite)
     _value_notes(names, stderr, corr, vec[cols], opts, flagged, notes)
     cov[infinite, infinite] = np.inf
