@@ -14,12 +14,17 @@ bounded ones a logistic on their interval. The 2-D maps of ``_param_maps.py`` ar
 reused: they act on the 9-vector of the seed soil (no ``n_1``, ``gamma``), and the 3-D
 model needs n + n_1 < 3 for every slip (n(s) = n + n_1|s|), which the table keeps with
 n ∈ (0.2, 2.2) and n_1 ∈ (0, 0.7). Their logit and units are shared.
+
+At the result, ``_fit3d_inference.py`` gives the 2-D fit's identifiability analysis
+(standard errors, correlations, the parameters the data cannot tell apart) for this
+loss's weights.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from collections.abc import Sequence
 
 import jax
@@ -30,6 +35,9 @@ import optax
 import jaxwheel as jw
 
 from ._data import MODEL_FIELD, WheelData
+from ._fit import FitOptions
+from ._fit3d_inference import infer_3d
+from ._identifiability import IdentifiabilityWarning
 from ._param_maps import PARAM_UNITS, _logit
 from ._predict import Prediction, predict
 from ._wheel_json import wheel_to_json
@@ -185,7 +193,19 @@ class Fit3DResult:
         steps: optimiser steps taken.
         n_rows: data rows; n_invalid: rows the model cannot solve at the optimum.
         prediction: the model on the fitted rows.
-        warnings: plain-language warnings (rows the model cannot solve).
+        warnings: plain-language warnings (identifiability, parameters at a bound, a fit
+            short of the optimum, rows the model cannot solve).
+        stderr: standard error per fitted field (linearised sandwich covariance of the
+            weighted least squares the fit minimises, σ as the 2-D fit reads it;
+            ``inf`` on a direction the data do not determine, NaN when m ≤ p).
+        correlation, covariance: of the fitted fields, in ``params`` order.
+        condition_number: λ_max/λ_min of JᵀWJ scaled to unit diagonal.
+        sigma: the noise σ per used quantity: ``None`` where the data gave σ per row,
+            else σ_q estimated from the residuals [SI].
+        dof: degrees of freedom m − p (m: measurements on solved rows).
+        gauss_newton_step: per fitted field, |Gauss–Newton step| from the result in
+            standard errors (≪ 1 at a least-squares optimum).
+        non_identifiable: fitted fields the data cannot tell apart.
     """
 
     params: dict[str, float]
@@ -200,6 +220,14 @@ class Fit3DResult:
     n_invalid: int
     prediction: Prediction
     warnings: tuple[str, ...]
+    stderr: dict[str, float]
+    correlation: np.ndarray
+    covariance: np.ndarray
+    condition_number: float
+    sigma: dict[str, float | None]
+    dof: int
+    gauss_newton_step: dict[str, float]
+    non_identifiable: tuple[str, ...]
 
     def to_json(self) -> dict:
         """The ``jaxwheel-fit/1`` record with ``"model": "3d"`` (``null`` for inf/NaN):
@@ -224,6 +252,13 @@ class Fit3DResult:
             "model_options": dataclasses.asdict(self.model_options),
             "warnings": list(self.warnings),
             "units": {k: UNITS_3D[k] for k in self.params},
+            "stderr": {k: num(v) for k, v in self.stderr.items()},
+            "correlation": [[num(x) for x in row] for row in np.asarray(self.correlation)],
+            "condition_number": num(self.condition_number),
+            "sigma": {k: (None if v is None else num(v)) for k, v in self.sigma.items()},
+            "dof": int(self.dof),
+            "gauss_newton_step": {k: num(v) for k, v in self.gauss_newton_step.items()},
+            "non_identifiable": list(self.non_identifiable),
         }
 
 
@@ -256,6 +291,8 @@ def fit_3d(
     options: jw.ModelOptions = RECOMMENDED_OPTIONS_3D,
     steps: int = 150,
     optimizer: optax.GradientTransformation | None = None,
+    *,
+    warn: bool = True,
 ) -> Fit3DResult:
     """Fit the soil fields ``params`` of the 3-D model to rows with slip angles.
 
@@ -264,7 +301,9 @@ def fit_3d(
     steps of ``optimizer`` (default :func:`default_optimizer_3d`) on the coordinates u of
     :data:`BOUNDS_3D`, starting at ``soil_guess``; the best iterate is returned. The
     measured quantities used are those of :data:`QUANTITIES_3D` the data hold. Per-row
-    σ columns are not used (each quantity is scaled by its variance instead).
+    σ columns do not weigh the loss (each quantity is scaled by its variance instead);
+    they are the noise of the standard errors (``_fit3d_inference.py``: the sandwich
+    covariance of this loss, σ_q from the residuals where no σ is given).
 
     Args:
         data: rows (slip, slip angle, load and measurements; :func:`optimize.read_csv`).
@@ -276,6 +315,12 @@ def fit_3d(
             must be set when a row has a slip angle or a lateral force.
         steps: optimiser steps (≥ 1).
         optimizer: an ``optax.GradientTransformation`` (minimisation).
+        warn: issue an :class:`IdentifiabilityWarning` when fields are not identifiable
+            or strongly correlated (the notes are in ``warnings`` either way).
+
+    Returns:
+        A :class:`Fit3DResult`: values, standard errors, correlations, RMS residuals and
+        the identifiability notes of ``_fit3d_inference.py`` at the best iterate.
 
     Raises:
         ValueError: an unknown or repeated parameter, a start outside its map's range,
@@ -285,7 +330,7 @@ def fit_3d(
     >>> from jaxwheel import optimize
     >>> d = optimize.WheelData.from_arrays([0.2], 20.0, lateral_N=[5.0], slip_angle=[0.5])
     >>> r = optimize.fit_3d(d, jw.Wheel.rigid_wheel(0.116, 0.05), optimize.start_soil_3d(),
-    ...                     params=("phi",), steps=2)
+    ...                     params=("phi",), steps=2, warn=False)
     >>> r.to_json()["model"]
     '3d'
     """
@@ -298,12 +343,16 @@ def fit_3d(
     soil = jw.Soil(**{f: float(np.asarray(getattr(soil, f))) for f in SOIL_FIELDS})
     pred = predict(soil, wheel, data, options)
     n_invalid = int((~pred.valid).sum())
-    notes = []
+    used = tuple(q for q in QUANTITIES_3D if q in data.quantities)
+    inf = infer_3d(data, wheel, soil, soil_guess, names, options, used, BOUNDS_3D, FitOptions())
+    notes = list(inf.notes)
     if n_invalid:
         codes = sorted({c for r in pred.reasons for c in r})
         notes.append(
             f"{n_invalid} of {data.n_rows} rows the model cannot solve at the optimum ({', '.join(codes)})"
         )
+    if warn and (inf.non_identifiable or any("correlated" in x for x in notes)):
+        warnings.warn("fit_3d: " + "; ".join(notes), IdentifiabilityWarning, stacklevel=2)
     return Fit3DResult(
         params={n: float(np.asarray(getattr(soil, n))) for n in names},
         soil=soil,
@@ -317,6 +366,14 @@ def fit_3d(
         n_invalid=n_invalid,
         prediction=pred,
         warnings=tuple(notes),
+        stderr=inf.stderr,
+        correlation=inf.correlation,
+        covariance=inf.covariance,
+        condition_number=inf.condition_number,
+        sigma=inf.sigma,
+        dof=inf.dof,
+        gauss_newton_step=inf.gauss_newton_step,
+        non_identifiable=inf.non_identifiable,
     )
 
 

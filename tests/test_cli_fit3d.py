@@ -1,11 +1,14 @@
 """``jaxwheel fit --model 3d`` → ``jaxwheel predict --fit`` end to end on a slice of the
 CMU smooth-wheel data, and the bad inputs of both: one error line, exit status 2,
-nothing written."""
+nothing written. The fit's printed table and warnings are its JSON record's."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -46,11 +49,47 @@ def cmu_slice(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def fit_json(cmu_slice, tmp_path_factory) -> Path:
+def fit_run(cmu_slice, tmp_path_factory) -> tuple[Path, str]:
+    """The 3-D fit of the slice (3 steps): its JSON path and what it printed."""
     out = tmp_path_factory.mktemp("fit") / "fit3d.json"
-    code = cli.main(["fit", str(cmu_slice), "--model", "3d", *WHEEL_ARGS, "--steps", "3", "--json", str(out)])
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text):
+        code = cli.main(
+            ["fit", str(cmu_slice), "--model", "3d", *WHEEL_ARGS, "--steps", "3", "--json", str(out)]
+        )
     assert code == 0
-    return out
+    return out, text.getvalue()
+
+
+@pytest.fixture(scope="module")
+def fit_json(fit_run) -> Path:
+    return fit_run[0]
+
+
+def test_fit_3d_prints_and_records_the_identifiability(fit_run):
+    """Standard errors, correlations, condition number and warnings: printed, and in the
+    record (new keys beside the old ones); 3 steps from the start is far from the
+    optimum, and the record says so."""
+    path, printed = fit_run
+    record = json.loads(path.read_text())
+    names = list(opt.DEFAULT_PARAMS_3D)
+    assert list(record["stderr"]) == names and list(record["gauss_newton_step"]) == names
+    corr = np.array(record["correlation"], dtype=float)  # None (infinite stderr) -> nan
+    assert corr.shape == (len(names), len(names))
+    np.testing.assert_allclose(corr, corr.T, rtol=0, atol=1e-12)
+    assert record["condition_number"] is None or record["condition_number"] >= 1.0
+    assert record["dof"] > 0 and set(record["sigma"]) == {"drawbar_N", "lateral_N", "sinkage_m"}
+    assert isinstance(record["non_identifiable"], list)
+    assert any("stopped short of the least-squares optimum" in w for w in record["warnings"])
+    lines = printed.splitlines()
+    assert "stderr" in lines[1] and "condition number" in printed and "correlation:" in printed
+    for name in names:  # the table row: value and stderr as the record has them
+        row = next(ln.split() for ln in lines if ln.split()[:1] == [name])
+        se = record["stderr"][name]
+        assert float(row[1]) == pytest.approx(record["params"][name], rel=1e-5)
+        assert float(row[2]) == pytest.approx(math.inf if se is None else se, rel=1e-3)
+    for w in record["warnings"]:
+        assert f"warning: {w}" in lines
 
 
 def test_fit_3d_json_then_predict(cmu_slice, fit_json, tmp_path, capsys):

@@ -12,6 +12,7 @@ import dataclasses
 import json
 import math
 import os
+import warnings
 
 import numpy as np
 
@@ -53,17 +54,45 @@ def _case(args):
     return data, wheel, soil, params, options
 
 
-def _report(fit) -> str:
+def _unit(q: str) -> tuple[float, str]:
+    return (1e3, "mm") if q == "sinkage_m" else (1.0, "N·m" if q == "torque_Nm" else "N")
+
+
+def _table(fit) -> list[str]:
+    """Values ± standard errors (phi also in degrees), as the 2-D fit's table."""
     units = fit.to_json()["units"]
-    lines = [f"{'param':<7}{'value':>14}  unit"]
+    lines = [f"{'param':<7}{'value':>14} {'stderr':>12} {'rel':>10}  unit"]
     for name, v in fit.params.items():
-        lines.append(f"{name:<7}{v:14.6g}  {units[name]}")
+        se = fit.stderr[name]
+        rel = se / abs(v) if v != 0 else math.inf
+        rel_s = f"{100 * rel:9.3g}%" if math.isfinite(rel) else f"{'inf' if rel == math.inf else 'nan':>10}"
+        lines.append(f"{name:<7}{v:14.6g} {se:12.4g} {rel_s}  {units[name]}")
         if name == "phi":
-            lines.append(f"{'':<7}{math.degrees(v):14.6g}  deg")
+            lines.append(f"{'':<7}{math.degrees(v):14.6g} {math.degrees(se):12.4g} {'':>10}  deg")
+    return lines
+
+
+def _correlation(fit) -> list[str]:
+    names = list(fit.params)
+    if len(names) < 2:
+        return []
+    lines = ["correlation:", " " * 7 + "".join(f"{n:>7}" for n in names)]
+    for i, n in enumerate(names):
+        lines.append(f"{n:<7}" + "".join(f"{x:7.3f}" for x in np.asarray(fit.correlation)[i]))
+    return lines
+
+
+def _report(fit) -> str:
+    lines = _table(fit) + _correlation(fit)
+    lines.append(
+        f"condition number of JᵀWJ (scaled to unit diagonal): {fit.condition_number:.3g}; dof {fit.dof}"
+    )
     lines.append("RMS (model - measured) over the rows the model solves:")
     for q, v in fit.rms.items():
-        scale, unit = (1e3, "mm") if q == "sinkage_m" else (1.0, "N·m" if q == "torque_Nm" else "N")
-        lines.append(f"  {q:<11}{scale * v:10.4g} {unit}")
+        scale, unit = _unit(q)
+        s = fit.sigma.get(q, math.nan)
+        how = "σ given per row" if s is None else f"σ estimated {scale * s:.4g} {unit}"
+        lines.append(f"  {q:<11}{scale * v:10.4g} {unit} ({how})")
     lines.append(
         f"loss {fit.loss:.6g} after {fit.steps} steps; {fit.n_invalid} of {fit.n_rows} rows unsolved"
     )
@@ -74,7 +103,9 @@ def _report(fit) -> str:
 def run_3d(args) -> int:
     data, wheel, soil, params, options = _case(args)
     print(f"jaxwheel fit: {data.n_rows} rows from {args.data} (3-D model, {args.steps} steps)", flush=True)
-    fit = opt.fit_3d(data, wheel, soil, params=params, options=options, steps=args.steps)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", opt.IdentifiabilityWarning)  # printed below from the result
+        fit = opt.fit_3d(data, wheel, soil, params=params, options=options, steps=args.steps)
     print(_report(fit))
     if args.json:
         record = {**fit.to_json(), "data": os.fspath(args.data)}
