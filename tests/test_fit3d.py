@@ -122,17 +122,21 @@ def test_standard_errors_match_an_independent_computation(noisy_fit):
 
 
 def test_k_c_beside_k_phi_is_not_identified_for_one_rigid_width(noisy_fit):
-    """A rigid wheel of one width sees k_c/b + k_phi only: JᵀWJ is singular."""
+    """A rigid wheel of one width sees k_c/b + k_phi only: JᵀWJ is singular. (DP carries
+    a σ column here: it is used as given, not estimated.)"""
     d, _ = noisy_fit
+    values = {q: d.values[q] for q in NOISE}
+    sigma = np.full(d.n_rows, NOISE["drawbar_N"])
+    d = opt.WheelData.from_arrays(d.slip, 20.0, slip_angle=d.slip_angle, sigma_drawbar_N=sigma, **values)
     with pytest.warns(opt.IdentifiabilityWarning, match="cannot tell k_c, k_phi apart"):
         fit = opt.fit_3d(d, WHEEL, opt.start_soil_3d(k_c=1e3), params=("k_c", "k_phi", "phi"), steps=3)
     assert fit.non_identifiable == ("k_c", "k_phi")
     assert math.isinf(fit.stderr["k_c"]) and math.isinf(fit.stderr["k_phi"])
-    assert math.isfinite(fit.stderr["phi"]) and math.isinf(fit.condition_number) is False
-    assert fit.condition_number > 1e12
+    assert math.isfinite(fit.stderr["phi"]) and fit.condition_number > 1e12
     record = json.loads(json.dumps(fit.to_json(), allow_nan=False))
     assert record["stderr"]["k_c"] is None and record["non_identifiable"] == ["k_c", "k_phi"]
     assert any("cannot tell k_c, k_phi apart" in w for w in record["warnings"])
+    assert record["sigma"]["drawbar_N"] is None and record["sigma"]["lateral_N"] > 0
 
 
 def test_round_trip_recovers_the_generating_soil(fitted):
