@@ -110,7 +110,9 @@ def _newton_in_cell(residual, options, steps, a, b, x, lo, g_lo, first_cell, arg
     return jnp.where(newton | ~jnp.isfinite(best_g), x, best_x)
 
 
-def _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args, coarse=None, coarse_steps=0):
+def _bracket_and_newton(
+    residual, options, scan_points, newton_steps, lo, hi, args, coarse=None, coarse_steps=0
+):
     # Two stages when ``coarse`` is given: the scan and ``coarse_steps`` Newton steps on a
     # cheaper residual (e.g. a lower quadrature order) find the cell and the root of that
     # residual; ``newton_steps`` steps on the residual itself then polish it, bracketed by
@@ -209,15 +211,21 @@ def first_root_newton(
     the residual with ``options`` then polish the root, bracketed by the scan cell widened
     by 1e-3 of a cell each side. ``lo`` must be finite; the residual differentiable in x.
     """
-    return _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps)
+    return _bracket_and_newton(
+        residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps
+    )
 
 
 def _first_root_newton_fwd(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps):
-    x, found = _bracket_and_newton(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps)
+    x, found = _bracket_and_newton(
+        residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps
+    )
     return (x, found), (x, found, lo, hi, args)
 
 
-def _first_root_newton_bwd(residual, options, scan_points, newton_steps, coarse, coarse_steps, saved, cotangents):
+def _first_root_newton_bwd(
+    residual, options, scan_points, newton_steps, coarse, coarse_steps, saved, cotangents
+):
     return _first_root_bwd(residual, options, scan_points, newton_steps, saved, cotangents)
 
 
