@@ -1,0 +1,141 @@
+"""The dynamic solve's default solver (12-point scan + Newton at order 8, Newton polish at
+order 24; docs/model.md, Solvers) against closed forms and against the former solver."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxwheel as jw
+
+ILLINOIS = jw.ModelOptions(solver="illinois", scan_points=32)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Perturb:
+    """Static options of the test residual: the size of a smooth perturbation."""
+
+    eps: float
+
+
+def _cubic(x, args, options):
+    # g(x) = x³ + p x − q (one real root for p > 0), plus eps·sin(7x) in the "coarse"
+    # residual: a cheap approximation whose root differs from the exact one by ~eps.
+    p, q = args
+    return x**3 + p * x - q + options.eps * jnp.sin(7.0 * x)
+
+
+def _cubic_root(p, q):
+    r = np.roots([1.0, 0.0, p, -q])
+    return float(r[np.argmin(np.abs(r.imag))].real)
+
+
+@pytest.mark.parametrize("eps", [0.0, 1e-5, 1e-3])
+def test_polish_reaches_the_exact_root_from_a_perturbed_scan(eps):
+    p, q = jnp.asarray(0.7), jnp.asarray(0.9)
+    x, found = jw.first_root_newton(
+        _cubic, _Perturb(0.0), 12, 2, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(eps), 6
+    )
+    assert bool(found)
+    assert float(x) == pytest.approx(_cubic_root(0.7, 0.9), rel=1e-14)
+
+
+def test_polish_gradient_is_the_implicit_derivative():
+    # dx/dq = 1 / g'(x) = 1 / (3x² + p), dx/dp = −x / (3x² + p), at the exact root.
+    def root(p, q):
+        return jw.first_root_newton(
+            _cubic, _Perturb(0.0), 12, 2, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(1e-4), 6
+        )[0]
+
+    gp, gq = jax.grad(root, argnums=(0, 1))(jnp.asarray(0.7), jnp.asarray(0.9))
+    x = _cubic_root(0.7, 0.9)
+    assert float(gq) == pytest.approx(1.0 / (3 * x**2 + 0.7), rel=1e-12)
+    assert float(gp) == pytest.approx(-x / (3 * x**2 + 0.7), rel=1e-12)
+
+
+def _two_humps(x, args, options):
+    # −(x − a)(x − b): negative at 0, non-negative on [a, b]; the first root is a.
+    a, b = args
+    return -(x - a) * (x - b) + options.eps * x
+
+
+def test_returns_the_smallest_of_two_roots():
+    x, found = jw.first_root_newton(
+        _two_humps,
+        _Perturb(0.0),
+        12,
+        2,
+        jnp.asarray(0.0),
+        jnp.asarray(1.0),
+        (jnp.asarray(0.31), jnp.asarray(0.74)),
+        _Perturb(1e-6),
+        6,
+    )
+    assert bool(found) and float(x) == pytest.approx(0.31, rel=1e-14)
+
+
+def test_no_sign_change_is_not_found():
+    x, found = jw.first_root_newton(
+        _two_humps,
+        _Perturb(0.0),
+        12,
+        2,
+        jnp.asarray(0.0),
+        jnp.asarray(1.0),
+        (jnp.asarray(1.5), jnp.asarray(1.7)),
+    )
+    assert not bool(found) and float(x) == 1.0  # the documented placeholder hi
+
+
+@jax.jit
+def _paper_sweeps(soil, wheels, load, slips):
+    # The paper's braking reading only (two programs: compile time dominates the suite).
+    return {
+        name: jax.vmap(lambda w, o=o: jw.sweep(soil, w, load, slips, options=o))(wheels)
+        for name, o in (("newton", jw.ModelOptions()), ("illinois", ILLINOIS))
+    }
+
+
+def test_default_solver_matches_the_former_solver_on_the_paper_wheels(paper):
+    soil, wheels, load = paper
+    stacked = jax.tree_util.tree_map(lambda *a: jnp.stack([jnp.asarray(x, float) for x in a]), *wheels)
+    out = _paper_sweeps(soil, stacked, load, jnp.linspace(-0.6, 0.95, 16))
+    new, old = out["newton"], out["illinois"]
+    np.testing.assert_array_equal(np.asarray(new.valid), np.asarray(old.valid))
+    assert np.asarray(new.valid).sum() >= 32
+    for f in ("z", "DP", "T", "Fz"):
+        a, b = np.asarray(getattr(new, f)), np.asarray(getattr(old, f))
+        scale = np.maximum(np.abs(b), float(load.W) * 1e-3)
+        assert np.nanmax(np.abs(a - b) / scale) < 1e-12, f
+
+
+def test_braking_lane_with_a_convex_cell_is_solved():
+    # A lane the 12-point scan + 5 Newton steps missed (tests/test_properties.py found it):
+    # braking on a cohesive soil with a light load, F_z first falls to about −1 kN, then
+    # crosses W inside one strongly convex scan cell. The former 32-point Illinois solver
+    # solves it; the default must give the same root.
+    soil = jw.Soil(
+        c=22050.822962036946,
+        phi=0.6108652381980153,
+        k_c=1.4661494590607658e-189,
+        k_phi=104315.34716752605,
+        n=1.3,
+        k=0.006844057201552825,
+        lam=0.025,
+        a_0=0.3348312376252657,
+        a_1=0.11201882165446572,
+    )
+    D = 1.023292992280754
+    wheel = jw.Wheel(
+        D=D, b=0.99 * D, P_w=47430.043761329434, h=D / 2 * 0.4923352673247343, k_e=3.6151523720669975e-255
+    )
+    load = jw.Load(W=1.7538862853741009)
+    new = jw.performance(soil, wheel, load, -0.48553530516096577)
+    old = jw.performance(soil, wheel, load, -0.48553530516096577, options=ILLINOIS)
+    assert bool(new.valid) and bool(old.valid)
+    assert float(new.z) == pytest.approx(float(old.z), rel=1e-12)
+    assert abs(float(new.Fz) - 1.7538862853741009) <= 1e-10 * 1.7538862853741009
