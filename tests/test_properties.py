@@ -37,6 +37,10 @@ BATCH = 48
 #: of 48; the rest lack a dynamic root or have a shear reversal, where it is skipped).
 MIN_QUAD = BATCH // 4
 OPTIONS = jw.ModelOptions()
+#: Scan points of the static checks' exclusion band: coarser than the library's 2 × 128-point
+#: static scan, so the band excluded is a superset of the library's (the value the static
+#: checks used before the dynamic scan became 12 points).
+STATIC_BAND_POINTS = 32
 # Large examples on purpose: many designs per example share one compiled batched call.
 # No shrinking: each run of a batch costs a batched model call plus the reference, and
 # a failure already names its lane and values.
@@ -230,7 +234,7 @@ def test_flexible_wheels(designs):
         W, P_w, h = float(load.W[i]), float(wheel.P_w[i]), float(wheel.h[i])
         args = (s["c"], s["phi"], s["k_c"], s["k_phi"], s["n"], D, b, P_w)
         r = ref.flexible_static(W, *args)
-        scan = ref.static_load(np.linspace(ref.RIGID_CUT, math.pi / 2, OPTIONS.scan_points), *args)
+        scan = ref.static_load(np.linspace(ref.RIGID_CUT, math.pi / 2, STATIC_BAND_POINTS), *args)
         lo, hi = _scan_band(scan, r["max_load"])
         in_band = lo <= W <= hi and not r["rigid"]
         if r["margin"] > 1e-6 and not in_band:
@@ -253,7 +257,7 @@ def test_flexible_wheels(designs):
         signs = np.flatnonzero(
             np.diff(np.sign(ref.static_load(np.linspace(ref.RIGID_CUT, math.pi / 2, 4001), *args) - W))
         )
-        cell = (math.pi / 2 - ref.RIGID_CUT) / (OPTIONS.scan_points - 1)
+        cell = (math.pi / 2 - ref.RIGID_CUT) / (STATIC_BAND_POINTS - 1)
         narrow_first = signs.size > 1 and (signs[1] - signs[0]) * (math.pi / 2 - ref.RIGID_CUT) / 4000 < cell
         if (
             bool(v.static_feasible[i])
