@@ -1,10 +1,11 @@
 """CLI start-up: wall time of each command cold and warm against a bare ``import jaxwheel``.
 
-    python -m benchmarks.cli_startup [--reps 2] [--json PATH]
+    python -m benchmarks.cli_startup [--reps 2] [--json PATH] [--baseline DIR ...]
 
 Every figure is a fresh ``python`` process started from the current directory (run it
 from the checkout's root, so that its ``jaxwheel`` is the one measured), timed by wall
-clock from spawn to exit:
+clock from spawn to exit, with the CPU seconds (user + system) it used beside it (on a
+machine shared with other work the CPU time moves less than the wall time):
 
 * **bare import**: ``python -c "import jaxwheel"``, best of ``reps`` runs taken before
   and after the commands (the denominator of every ratio);
@@ -14,6 +15,11 @@ clock from spawn to exit:
 
 The commands are issue 11's: ``optimize-pressure --preset paper --slip 0.2 --torque tread
 --bounds 1000 30000`` and ``paper --out <tmp>``, run as ``python -m jaxwheel.cli ...``.
+
+``--baseline DIR`` measures another checkout (e.g. the commit before a change, unpacked
+with ``git archive``) in the same run, each of its runs next to the same run of this
+one, so that before and after see the same machine load; its ratios are against its
+own bare import.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -37,64 +44,114 @@ COMMANDS = {
 BARE_IMPORT = [sys.executable, "-c", "import jaxwheel"]
 
 
-def _env(cache_home: str | None) -> dict:
+def _env(cache_home: str | None, root: str | None = None) -> dict:
     env = dict(os.environ)
     env.pop("JAXWHEEL_NO_CACHE", None)
-    env["PYTHONPATH"] = os.pathsep.join([os.getcwd(), env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join([root or os.getcwd(), env.get("PYTHONPATH", "")])
     if cache_home is not None:
         env["XDG_CACHE_HOME"] = cache_home
     return env
 
 
-def wall(argv: list[str], env: dict) -> float:
-    """Seconds from spawn to exit of one process; raises if it fails."""
-    t0 = time.perf_counter()
-    proc = subprocess.run(argv, env=env, capture_output=True, text=True)
-    dt = time.perf_counter() - t0
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def timed(argv: list[str], env: dict, cwd: str | None = None) -> tuple[float, float]:
+    """(wall seconds from spawn to exit, CPU seconds) of one process; raises if it fails."""
+    c0, t0 = _cpu(), time.perf_counter()
+    proc = subprocess.run(argv, env=env, capture_output=True, text=True, cwd=cwd)
+    dt, dc = time.perf_counter() - t0, _cpu() - c0
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(argv)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
-    return dt
+    return dt, dc
+
+
+def wall(argv: list[str], env: dict, cwd: str | None = None) -> float:
+    """Seconds from spawn to exit of one process; raises if it fails."""
+    return timed(argv, env, cwd)[0]
 
 
 def _cli(name: str, out_dir: str) -> list[str]:
     return [sys.executable, "-m", "jaxwheel.cli", *(a.format(out=out_dir) for a in COMMANDS[name])]
 
 
-def _command(name: str, reps: int, tmp: str) -> dict:
-    cache = tempfile.mkdtemp(prefix=f"cache-{name}-", dir=tmp)
-    env = _env(cache)
-    cold = wall(_cli(name, tempfile.mkdtemp(dir=tmp)), env)
-    warm = [wall(_cli(name, tempfile.mkdtemp(dir=tmp)), env) for _ in range(reps)]
-    cache_files = sum(len(files) for _, _, files in os.walk(cache))
-    return dict(command=" ".join(["python -m jaxwheel.cli", *COMMANDS[name]]), cold_s=cold,
-                warm_s=min(warm), warm_runs_s=warm, cache_files=cache_files)  # fmt: skip
+def _best(runs: list[tuple[float, float]]) -> tuple[float, float]:
+    """The run of least wall time: (wall, cpu)."""
+    return min(runs)
 
 
-def measure(reps: int = 2) -> dict:
-    """Bare import and every command cold and warm; ratios against the best bare import."""
+def _command(name: str, reps: int, tmp: str, roots: list[str | None]) -> list[dict]:
+    """Cold, then ``reps`` warm runs of one command in each checkout, interleaved."""
+    caches = [tempfile.mkdtemp(prefix=f"cache-{name}-", dir=tmp) for _ in roots]
+    envs = [_env(c, r) for c, r in zip(caches, roots, strict=True)]
+    cold = [timed(_cli(name, tempfile.mkdtemp(dir=tmp)), e, r) for e, r in zip(envs, roots, strict=True)]
+    warm: list[list] = [[] for _ in roots]
+    for _ in range(reps):
+        for i, (e, r) in enumerate(zip(envs, roots, strict=True)):
+            warm[i].append(timed(_cli(name, tempfile.mkdtemp(dir=tmp)), e, r))
+    out = []
+    for i, cache in enumerate(caches):
+        files = sum(len(f) for _, _, f in os.walk(cache))
+        w, wc = _best(warm[i])
+        out.append(dict(command=" ".join(["python -m jaxwheel.cli", *COMMANDS[name]]), cold_s=cold[i][0],
+                        cold_cpu_s=cold[i][1], warm_s=w, warm_cpu_s=wc, warm_runs_s=[x[0] for x in warm[i]],
+                        cache_files=files))  # fmt: skip
+    return out
+
+
+def _bare(reps: int, tmp: str, roots: list[str | None]) -> list[list]:
+    runs: list[list] = [[] for _ in roots]
+    for _ in range(reps):
+        for i, r in enumerate(roots):
+            runs[i].append(timed(BARE_IMPORT, _env(tempfile.mkdtemp(prefix="cache-bare-", dir=tmp), r), r))
+    return runs
+
+
+def measure(reps: int = 2, baselines: list[str] | None = None) -> dict:
+    """Bare import and every command cold and warm; ratios against the best bare import.
+
+    With ``baselines``, each of those checkouts is measured too, interleaved with this
+    one; its result is under ``baselines[DIR]`` in the same form.
+    """
+    roots: list[str | None] = [None, *(os.path.abspath(b) for b in baselines or [])]
     with tempfile.TemporaryDirectory(prefix="jaxwheel-cli-") as tmp:
-        env = _env(tempfile.mkdtemp(prefix="cache-bare-", dir=tmp))
-        bare = [wall(BARE_IMPORT, env) for _ in range(reps)]
-        cmds = {name: _command(name, reps, tmp) for name in COMMANDS}
-        bare += [wall(BARE_IMPORT, env) for _ in range(reps)]
-    base = min(bare)
-    for c in cmds.values():
-        c["cold_over_import"] = c["cold_s"] / base
-        c["warm_over_import"] = c["warm_s"] / base
-    return dict(bare_import_s=base, bare_import_runs_s=bare, commands=cmds, load_avg=os.getloadavg())
+        bare = _bare(reps, tmp, roots)
+        cmds = {name: _command(name, reps, tmp, roots) for name in COMMANDS}
+        bare = [a + b for a, b in zip(bare, _bare(reps, tmp, roots), strict=True)]
+    results = []
+    for i, _root in enumerate(roots):
+        base, base_cpu = _best(bare[i])
+        res = dict(bare_import_s=base, bare_import_cpu_s=base_cpu, bare_import_runs_s=[x[0] for x in bare[i]],
+                   commands={name: c[i] for name, c in cmds.items()})  # fmt: skip
+        for c in res["commands"].values():
+            c["cold_over_import"] = c["cold_s"] / base
+            c["warm_over_import"] = c["warm_s"] / base
+            c["cold_cpu_over_import"] = c["cold_cpu_s"] / base_cpu
+            c["warm_cpu_over_import"] = c["warm_cpu_s"] / base_cpu
+        results.append(res)
+    out = results[0] | dict(load_avg=os.getloadavg())
+    if baselines:
+        out["baselines"] = {r: res for r, res in zip(roots[1:], results[1:], strict=True)}
+    return out
 
 
-def markdown(res: dict) -> str:
-    """A Markdown table of :func:`measure`'s result."""
+def markdown(res: dict, label: str = "") -> str:
+    """A Markdown table of :func:`measure`'s result (wall seconds, CPU seconds in brackets)."""
+    tag = f" {label}" if label else ""
     rows = [
-        "| command | cold s | × bare import | warm s | × bare import |",
+        "| command | cold s (CPU s) | × bare import (CPU) | warm s (CPU s) | × bare import (CPU) |",
         "|---|---:|---:|---:|---:|",
-        f'| `python -c "import jaxwheel"` (bare import) | {res["bare_import_s"]:.2f} | ×1 | — | — |',
+        f'| `python -c "import jaxwheel"` (bare import){tag} | {res["bare_import_s"]:.2f}'
+        f" ({res['bare_import_cpu_s']:.2f}) | ×1 | — | — |",
     ]
     for c in res["commands"].values():
         rows.append(
-            f"| `{c['command']}` | {c['cold_s']:.2f} | ×{c['cold_over_import']:.1f}"
-            f" | {c['warm_s']:.2f} | ×{c['warm_over_import']:.1f} |"
+            f"| `{c['command']}`{tag} | {c['cold_s']:.2f} ({c['cold_cpu_s']:.2f})"
+            f" | ×{c['cold_over_import']:.1f} (×{c['cold_cpu_over_import']:.1f})"
+            f" | {c['warm_s']:.2f} ({c['warm_cpu_s']:.2f})"
+            f" | ×{c['warm_over_import']:.1f} (×{c['warm_cpu_over_import']:.1f}) |"
         )
     return "\n".join(rows)
 
@@ -105,11 +162,16 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--reps", type=int, default=2, help="bare-import runs before and after; warm runs")
     ap.add_argument("--json", metavar="PATH")
+    ap.add_argument("--baseline", metavar="DIR", action="append", default=[],
+                    help="another checkout to measure in the same run (interleaved)")  # fmt: skip
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
-    res = measure(args.reps) | dict(load_avg_start=load0)
+    res = measure(args.reps, args.baseline) | dict(load_avg_start=load0)
     print(f"load average {load0[0]:.1f} → {res['load_avg'][0]:.1f}")
     print(markdown(res))
+    for root, base in res.get("baselines", {}).items():
+        print(f"\nbaseline {root}:")
+        print(markdown(base, "(baseline)"))
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(res, fh, indent=1)

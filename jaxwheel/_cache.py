@@ -6,6 +6,12 @@ at the user's cache directory, ``$XDG_CACHE_HOME/jaxwheel`` or else
 ``~/.cache/jaxwheel``. ``JAXWHEEL_NO_CACHE=1`` turns it off. The library itself never
 calls this (``import jaxwheel`` changes no JAX setting); the CLI does, in ``main`` before
 anything is compiled.
+
+JAX's cache is keyed by the lowered program, so a warm run still traces and lowers each
+function before the lookup (1–3 s for the CLI's big programs). :func:`cached_call` also
+keeps the compiled executable of a call in ``<cache>/programs``, keyed by the function,
+the source of the packages, the versions and settings and the arguments' structure,
+shapes and dtypes: a warm run loads it and calls it, with nothing traced.
 """
 
 from __future__ import annotations
@@ -37,6 +43,7 @@ def enable_compilation_cache() -> Path | None:
     Every compiled program is kept, however quick its compilation: the CLI's many small
     programs add up.
     """
+    _PROGRAM_DIR[0] = None
     if cache_disabled():
         return None
     path = cache_directory()
@@ -49,4 +56,185 @@ def enable_compilation_cache() -> Path | None:
     jax.config.update("jax_compilation_cache_dir", str(path))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    try:
+        (path / "programs").mkdir(exist_ok=True)
+        _PROGRAM_DIR[0] = path / "programs"
+    except OSError:
+        pass
     return path
+
+
+# --- Compiled programs, traced once (issue 11): what the compilation cache leaves. ---
+#
+# JAX's persistent cache keeps compiled executables keyed by the lowered program, so a
+# warm run still traces every function in Python and lowers it to StableHLO before it
+# can look the executable up: for the CLI's programs (the value and gradient of a static
+# and a dynamic solve) that is 1–3 s a program, more than the lookup saves.
+# :func:`cached_call` keeps the compiled executable itself (``jax.experimental.
+# serialize_executable``) in ``<cache>/programs``, keyed by everything that decides the
+# trace: the function, the source of the packages it is built from, the library
+# versions, the backend and JAX's numeric settings, the static arguments and the
+# structure, shapes and dtypes of the array arguments. A warm run loads the executable
+# and calls it: no tracing, no lowering.
+
+_PROGRAM_DIR: list[Path | None] = [None]  # set by enable_compilation_cache
+#: Most executables kept in the program folder; beyond it the oldest go (each source
+#: edit keys new ones, and an executable is megabytes).
+MAX_PROGRAMS = 64
+_PROGRAMS: dict[str, object] = {}  # key -> the loaded executable (None: run plain)
+_FINGERPRINT: dict[tuple[str, ...], str] = {}
+
+
+def _source_fingerprint(folders: tuple[str, ...]) -> str:
+    """SHA-256 of every ``.py`` file under ``folders`` (relative path and content)."""
+    if folders not in _FINGERPRINT:
+        import hashlib
+
+        h = hashlib.sha256()
+        for folder in folders:
+            for f in sorted(Path(folder).rglob("*.py")):
+                h.update(str(f.relative_to(folder)).encode() + b"\0" + f.read_bytes() + b"\0")
+        _FINGERPRINT[folders] = h.hexdigest()
+    return _FINGERPRINT[folders]
+
+
+def _versions() -> str:
+    import sys
+
+    import jax
+    import jaxlib
+    import numpy as np
+
+    versions = [f"python {sys.version}", f"jax {jax.__version__}", f"jaxlib {jaxlib.__version__}"]
+    versions.append(f"numpy {np.__version__}")
+    optax = sys.modules.get("optax")
+    if optax is not None:
+        versions.append(f"optax {optax.__version__}")
+    device = jax.devices()[0]
+    versions.append(f"{device.platform} {device.device_kind}")
+    for flag in ("jax_enable_x64", "jax_default_matmul_precision", "jax_numpy_rank_promotion"):
+        versions.append(f"{flag} {getattr(jax.config, flag)}")
+    return "; ".join(versions)
+
+
+def _program_key(fn, static_key: str, leaves: list, in_tree) -> str:
+    import hashlib
+    import sys
+
+    import jax
+
+    import jaxwheel
+
+    here = {str(Path(jaxwheel.__file__).parent)}
+    module_file = getattr(sys.modules.get(fn.__module__), "__file__", None)
+    if module_file:  # optimize/ lives outside the jaxwheel folder in a checkout
+        here.add(str(Path(module_file).parent))
+    parts = [
+        f"{fn.__module__}.{fn.__qualname__}",
+        _source_fingerprint(tuple(sorted(here))),
+        _versions(),
+        static_key,
+        str(in_tree),
+        repr([repr(jax.typeof(x)) for x in leaves]),
+    ]
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
+_XLA_CACHE_HITS = [0]  # persistent-cache hits seen by the listener below
+
+
+def _count_hit(event: str, **_kwargs) -> None:
+    if event == "/jax/compilation_cache/cache_hits":
+        _XLA_CACHE_HITS[0] += 1
+
+
+def _fresh_compile(key: str, fn, args: tuple, static: dict):
+    """``fn(*args, **static)`` compiled now, and whether it was compiled (not loaded).
+
+    An executable that JAX's persistent cache loaded serialises incompletely on CPU (its
+    reloaded copy fails: "Function ... not found"), so only a fresh compilation may be
+    stored. The program is lowered under a name of its own, ``jit_<fn>_<key>``: JAX's
+    cache keys start with the module name, so it misses there and XLA compiles.
+    """
+    import jax
+
+    if not _XLA_CACHE_HITS[1:]:
+        jax.monitoring.register_event_listener(_count_hit)
+        _XLA_CACHE_HITS.append(True)
+
+    def program(*xs):
+        return fn(*xs, **static)
+
+    program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
+    hits = _XLA_CACHE_HITS[0]
+    compiled = jax.jit(program).lower(*args).compile()
+    return compiled, _XLA_CACHE_HITS[0] == hits
+
+
+def _load_or_compile(key: str, fn, args: tuple, static: dict):
+    """The executable of ``fn(*args, **static)``: read from the program folder, or
+    traced, compiled and saved now."""
+    import pickle
+
+    from jax.experimental import serialize_executable
+
+    path = _PROGRAM_DIR[0] / f"{key}.pickle"
+    if path.exists():
+        try:
+            return serialize_executable.deserialize_and_load(*pickle.loads(path.read_bytes()))
+        except Exception:  # a damaged or foreign entry: compile again and overwrite it
+            pass
+    compiled, fresh = _fresh_compile(key, fn, args, static)
+    if not fresh:
+        return compiled
+    try:
+        blob = pickle.dumps(serialize_executable.serialize(compiled))
+    except Exception:  # a backend without executable serialisation
+        return compiled
+    tmp = path.with_suffix(f".tmp{os.getpid()}")
+    try:
+        tmp.write_bytes(blob)
+        os.replace(tmp, path)
+        _prune(path.parent)
+    except OSError:
+        pass  # a read-only cache: the program still runs, it is compiled again next time
+    return compiled
+
+
+def _prune(folder: Path) -> None:
+    """Delete the least recently written executables beyond :data:`MAX_PROGRAMS`."""
+    entries = sorted(folder.glob("*.pickle"), key=lambda f: f.stat().st_mtime)
+    for f in entries[: max(0, len(entries) - MAX_PROGRAMS)]:
+        f.unlink(missing_ok=True)
+
+
+def _enabled() -> bool:
+    # Only while JAX's own cache points at ours (a test that records the settings instead
+    # of applying them leaves this off).
+    import jax
+
+    d = _PROGRAM_DIR[0]
+    return d is not None and jax.config.jax_compilation_cache_dir == str(d.parent)
+
+
+def cached_call(fn, args: tuple, static: dict | None = None, static_key: str | None = None):
+    """``fn(*args, **static)`` through an executable kept on disk between processes.
+
+    ``fn`` is a jitted function, ``args`` its array arguments (pytrees of arrays),
+    ``static`` its static keyword arguments and ``static_key`` a text that identifies
+    them across processes (e.g. their ``repr`` where it is stable); ``static_key=None``
+    means the call cannot be keyed and runs as a plain call. Without the cache
+    (:func:`enable_compilation_cache` not called, or ``JAXWHEEL_NO_CACHE``) it is a plain
+    call too. The values are the same: the executable is the one ``jax.jit`` compiles
+    for this call, stored and read back.
+    """
+    static = static or {}
+    if static_key is None or not _enabled():
+        return fn(*args, **static)
+    import jax
+
+    leaves, in_tree = jax.tree_util.tree_flatten(args)
+    key = _program_key(fn, static_key, leaves, in_tree)
+    if key not in _PROGRAMS:
+        _PROGRAMS[key] = _load_or_compile(key, fn, args, static)
+    return _PROGRAMS[key](*args)

@@ -22,8 +22,11 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
+from jaxwheel._cache import cached_call
+
 from ._constraints import admissible, penalty
 from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress, design
+from ._step import default_optimizer
 
 
 def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
@@ -58,6 +61,12 @@ def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, opt
     return v_new, opt_state, -neg, grad, ev, ok
 
 
+@functools.partial(jax.jit, static_argnames=("optimizer",))
+def _init_state(v, *, optimizer):
+    """The optimizer state of every start (rows of v): one small compiled program."""
+    return jax.vmap(optimizer.init)(v)
+
+
 def ascent(
     batcher: Batcher,
     u_start: np.ndarray,
@@ -80,24 +89,31 @@ def ascent(
     dtype = batcher.dtype
     idx = batcher.index
     full_scale = batcher.full(scale, fill=np.ones(len(FIELDS)))
-    u_ref = jnp.asarray(batcher.full(u_start), dtype)
-    sc = jnp.asarray(full_scale, dtype)
-    v_lo = jnp.asarray(batcher.full((u_lo - u_start) / scale, fill=np.zeros(len(FIELDS))), dtype)
-    v_hi = jnp.asarray(batcher.full((u_hi - u_start) / scale, fill=np.zeros(len(FIELDS))), dtype)
-    v = jnp.zeros_like(u_ref)
-    state = jax.vmap(optimizer.init)(v)
-    w = jnp.asarray(weight, dtype)
+    # Host arrays: the loop's own arithmetic (iterates, moves) runs in numpy, the same
+    # IEEE operations without one small compiled program per jnp operation.
+    u_ref = batcher.full(u_start).astype(dtype)
+    sc = full_scale.astype(dtype)
+    v_lo = batcher.full((u_lo - u_start) / scale, fill=np.zeros(len(FIELDS))).astype(dtype)
+    v_hi = batcher.full((u_hi - u_start) / scale, fill=np.zeros(len(FIELDS))).astype(dtype)
+    v = np.zeros_like(u_ref)
+    w = np.asarray(weight, dtype)
+    static = dict(options=batcher.options, optimizer=optimizer)
+    # The default step rule is one object per process; another transformation has no
+    # name that holds across processes, so its loop is compiled as usual.
+    static_key = f"{batcher.options!r}; default optimizer" if optimizer is default_optimizer() else None
+    state = cached_call(_init_state, (v,), dict(optimizer=optimizer), static_key)
     hist: dict[str, list] = {"u": [], "value": [], "ok": [], "grad_u": [], "ev": []}
     for it in range(max_iter):
-        v_new, state, _merit, grad, ev, ok = _ascent_step(
-            v, state, u_ref, sc, v_lo, v_hi, batcher.args, w, options=batcher.options, optimizer=optimizer
+        v_new, state, _merit, grad, ev, ok = cached_call(
+            _ascent_step, (v, state, u_ref, sc, v_lo, v_hi, batcher.args, w), static, static_key
         )
-        hist["u"].append(np.asarray(u_ref + sc * v)[:, idx])
+        v_new = np.asarray(v_new)
+        hist["u"].append((u_ref + sc * v)[:, idx])
         hist["value"].append(np.asarray(ev.value))
         hist["ok"].append(np.asarray(ok))
         hist["grad_u"].append((-np.asarray(grad) / full_scale)[:, idx])  # d merit / du
         hist["ev"].append(jax.tree_util.tree_map(np.asarray, ev))
-        move = float(np.max(np.abs(np.asarray(v_new - v) * full_scale)))
+        move = float(np.max(np.abs((v_new - v) * full_scale)))
         v = v_new
         if callback is not None:
             vals = np.where(hist["ok"][-1], hist["value"][-1], -np.inf)

@@ -66,20 +66,25 @@ REASON_CODES: dict[str, str] = {
 DESCRIPTIONS: dict[str, str] = {name: REASONS[code].message for name, code in REASON_CODES.items()}
 
 
-def _nan_to(x: jax.Array, fill: float) -> jax.Array:
+def _nan_to(xp, x: jax.Array, fill: float) -> jax.Array:
     # Margins where the model gives no number (an infeasible lane) count as violated.
-    return jnp.where(jnp.isfinite(x), x, fill)
+    return xp.where(xp.isfinite(x), x, fill)
 
 
 def margins(ev: ObjectiveEval) -> dict[str, jax.Array]:
-    """Dimensionless margins, ≥ 0 where the constraint holds (see the module table)."""
+    """Dimensionless margins, ≥ 0 where the constraint holds (see the module table).
+
+    Traced (the penalty) in jnp; on a concrete evaluation held in numpy (a result's
+    margins) in numpy: the same IEEE operations, without a compiled program each.
+    """
+    xp = np if isinstance(ev.W, np.ndarray | np.generic) else jnp
     feasible = ev.validity.static_feasible
     return {
         "static_equilibrium": (ev.max_load - ev.W) / ev.W,
-        "dynamic_equilibrium": jnp.where(~feasible | ev.validity.dynamic_found, 1.0, -1.0).astype(ev.W.dtype),
-        "bottoming_out": jnp.where(feasible, (ev.h - ev.delta_t) / ev.h, 1.0),
-        "power_balance": jnp.where(feasible, _nan_to(1.0 - ev.eta_max, 0.0), 1.0),
-        "drawbar_reachable": jnp.where(feasible, _nan_to(ev.dp_reach / ev.W, -1.0), 1.0),
+        "dynamic_equilibrium": xp.where(~feasible | ev.validity.dynamic_found, 1.0, -1.0).astype(ev.W.dtype),
+        "bottoming_out": xp.where(feasible, (ev.h - ev.delta_t) / ev.h, 1.0),
+        "power_balance": xp.where(feasible, _nan_to(xp, 1.0 - ev.eta_max, 0.0), 1.0),
+        "drawbar_reachable": xp.where(feasible, _nan_to(xp, ev.dp_reach / ev.W, -1.0), 1.0),
     }
 
 

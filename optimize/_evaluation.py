@@ -18,6 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from jaxwheel import ModelOptions, Wheel, cast_tree, common_dtype, validate_inputs
+from jaxwheel._cache import cached_call
 
 from ._constraints import admissible
 from ._objectives import ObjectiveEval
@@ -118,7 +119,11 @@ class Batcher:
         outs = []
         for k in range(0, u.shape[0], self.lanes):
             chunk = jnp.asarray(u[k : k + self.lanes], self.dtype)
-            outs.append(_evaluate_batch(*self.args, chunk, options=self.options))
+            outs.append(
+                cached_call(
+                    _evaluate_batch, (*self.args, chunk), dict(options=self.options), repr(self.options)
+                )
+            )
             self.lanes_computed += self.lanes
         ev, ok = jax.tree_util.tree_map(lambda *xs: np.concatenate([np.asarray(x) for x in xs])[:n], *outs)
         return ev, ok

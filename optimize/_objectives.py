@@ -73,6 +73,7 @@ class ObjectiveEval:
         dp_reach: DP(s=1) − DP_req [N] for :class:`EtaAtDrawbar` (positive: reachable);
             W elsewhere (no such requirement: margin 1).
         delta_t: static deflection δ_t [m] (0 rigid; finite placeholder if infeasible).
+        theta_t: static deflection angle θ_t [rad] (as δ_t; for reports of the optimum).
         h: deformable section height [m] of the design.
         max_load: the most load this wheel carries at rest [N].
         W: the load [N].
@@ -88,6 +89,7 @@ class ObjectiveEval:
     eta_max: jax.Array
     dp_reach: jax.Array
     delta_t: jax.Array
+    theta_t: jax.Array
     h: jax.Array
     max_load: jax.Array
     W: jax.Array
@@ -113,6 +115,7 @@ def _record(value, slip, eta_max, dp_reach, static: StaticState, wheel, load, pe
         eta_max=eta_max,
         dp_reach=dp_reach,
         delta_t=static.delta_t,
+        theta_t=static.theta_t,
         h=jnp.asarray(wheel.h, value.dtype),
         max_load=static.max_load,
         W=jnp.asarray(load.W, value.dtype),

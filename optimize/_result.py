@@ -43,6 +43,9 @@ class OptimumResult:
         scan: ``x`` (points, fields), ``objective``, ``admissible``, ``violated`` (names
             per point) of the coarse stage.
         message: a one-line summary.
+        static: the static state of the optimal design, from the search's own
+            evaluation there: ``delta_t`` [m], ``theta_t`` [rad], ``rigid`` (None if
+            not valid).
     """
 
     objective_name: str
@@ -64,6 +67,7 @@ class OptimumResult:
     history: dict[str, np.ndarray]
     scan: dict[str, Any]
     message: str
+    static: dict[str, Any] | None = None
 
     @property
     def P_w_opt(self) -> float | None:
@@ -178,4 +182,5 @@ def optimum(
         starts=starts,
         history=public_history(hist),
         message=f"{objective_name} = {obj:.6g} at {where}{on}",
+        static={"delta_t": float(ev.delta_t), "theta_t": float(ev.theta_t), "rigid": bool(ev.validity.rigid)},
     )

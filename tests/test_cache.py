@@ -71,3 +71,53 @@ def test_import_sets_no_cache_and_no_x64():
         "assert 'matplotlib' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=str(Path(__file__).parents[1]))
+
+
+PROGRAM_SCRIPT = """
+import functools, sys
+import jax, numpy as np
+from jaxwheel import _cache
+
+assert _cache.enable_compilation_cache() is not None
+jax.config.update("jax_enable_x64", True)
+TRACES = [0]
+
+
+@functools.partial(jax.jit, static_argnames=("k",))
+def f(x, y, *, k):
+    TRACES[0] += 1
+    return {"a": jnp_sum(x * y) ** k, "b": (x - y,)}
+
+
+def jnp_sum(v):
+    return jax.numpy.sum(jax.numpy.sin(v))
+
+
+x, y = np.linspace(0.1, 1.0, 5), np.float64(0.3)
+got = _cache.cached_call(f, (x, y), dict(k=3), "k=3")
+traced = TRACES[0]
+want = f(x, y, k=3)
+same = all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want)))
+print(traced, same, len(list((_cache.cache_directory() / "programs").glob("*.pickle"))))
+"""
+
+
+def test_cached_call_keeps_the_compiled_program_between_processes(tmp_path):
+    """A second process runs the stored executable without tracing, with the same values
+    as a plain call; without the cache (JAXWHEEL_NO_CACHE) the call is a plain one."""
+    script = tmp_path / "program.py"
+    script.write_text(PROGRAM_SCRIPT)
+    env = {k: v for k, v in __import__("os").environ.items() if k != _cache.NO_CACHE_ENV}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    env["PYTHONPATH"] = str(Path(__file__).parents[1])
+
+    def run(**extra):
+        out = subprocess.run([sys.executable, str(script)], env=env | extra, capture_output=True,
+                             text=True, timeout=300, cwd=str(tmp_path))  # fmt: skip
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.split()
+
+    assert run() == ["1", "True", "1"]  # traced and compiled once, stored
+    assert run() == ["0", "True", "1"]  # loaded: not traced
+    with pytest.raises(AssertionError):  # JAXWHEEL_NO_CACHE: enable returns None
+        run(**{_cache.NO_CACHE_ENV: "1"})

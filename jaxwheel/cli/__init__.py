@@ -2,7 +2,7 @@
 
 Each sub-command is a module of this package with ``register(subparsers)`` (it adds its
 parser and sets ``func``, called with the parsed arguments and returning an exit code)
-and is listed in :data:`COMMANDS`:
+and is listed in :data:`COMMAND_MODULES` (``COMMANDS``: the modules themselves):
 
 - ``paper`` (:mod:`.paper`): the seed paper's Table 2 study;
 - ``optimize-pressure`` (:mod:`.optimize_pressure`): the wheel pressure of best η;
@@ -17,25 +17,44 @@ ends with a one-line message on stderr and exit status 2, never a traceback. The
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 
-from . import fit, optimize_pressure, paper, predict
 from ._common import UsageError as UsageError
 
-#: The sub-command modules, in the order ``--help`` lists them.
-COMMANDS = (paper, optimize_pressure, fit, predict)
+#: Sub-command name → its module in this package, in the order ``--help`` lists them.
+#: A module is imported when its sub-command is registered: a run registers only its
+#: own (``paper`` then imports neither ``jaxwheel.optimize`` nor optax).
+COMMAND_MODULES = {
+    "paper": "paper",
+    "optimize-pressure": "optimize_pressure",
+    "fit": "fit",
+    "predict": "predict",
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The parser of ``jaxwheel`` with every module of :data:`COMMANDS` registered."""
+def _module(command: str):
+    return importlib.import_module(f".{COMMAND_MODULES[command]}", __name__)
+
+
+def __getattr__(name: str):
+    # COMMANDS, the sub-command modules in --help order, imported on first use.
+    if name == "COMMANDS":
+        return tuple(_module(c) for c in COMMAND_MODULES)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of ``jaxwheel`` with every sub-command registered (``only``: just that
+    one, for a run of it: the others' modules are not imported)."""
     parser = argparse.ArgumentParser(
         prog="jaxwheel",
         description="Differentiable terramechanics of flexible and rigid rover wheels "
         "(SI units: m, N, Pa, N·m; angles in degrees on the command line).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for module in COMMANDS:
-        module.register(sub)
+    for command in COMMAND_MODULES if only is None else (only,):
+        _module(command).register(sub)
     return parser
 
 
@@ -47,7 +66,10 @@ def main(argv: list[str] | None = None) -> int:
     import jax
 
     jax.config.update("jax_enable_x64", True)
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # A run of a sub-command parses with that one registered; anything else (--help, no
+    # command, a wrong name) with all of them, so the usage lists every choice.
+    parser = build_parser(argv[0] if argv and argv[0] in COMMAND_MODULES else None)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

@@ -183,10 +183,9 @@ def run(args) -> int:
     finally:
         progress.close()
     elapsed = time.perf_counter() - t0
-    static = None
-    if res.valid:
-        static = jw.static_state(soil, wheel.replace(P_w=res.P_w_opt), load, options)
-    _print_table(res, case, static, elapsed, grid_cost=400 * objective.cost)
+    # The static state at the optimum comes with the result (the search evaluated it
+    # there): no static solve of its own, which would be traced and compiled again.
+    _print_table(res, case, res.static if res.valid else None, elapsed, grid_cost=400 * objective.cost)
     if args.json:
         _write_json(Path(args.json), res, case, elapsed)
     if args.plot:
@@ -225,9 +224,9 @@ def _print_table(res, case, static, elapsed, grid_cost) -> None:
     ]
     if static is not None:
         rows += [
-            ("static deflection", f"delta_t = {float(static.delta_t) * 1e3:.2f} mm (h = 50 mm)"),
-            ("deflection angle", f"theta_t = {math.degrees(float(static.theta_t)):.2f} deg"
-             + (" (rigid)" if bool(static.rigid) else "")),
+            ("static deflection", f"delta_t = {static['delta_t'] * 1e3:.2f} mm (h = 50 mm)"),
+            ("deflection angle", f"theta_t = {math.degrees(static['theta_t']):.2f} deg"
+             + (" (rigid)" if static["rigid"] else "")),
         ]  # fmt: skip
     if res.margins:
         rows.append(("margins", ", ".join(f"{k} {v:.3g}" for k, v in res.margins.items())))

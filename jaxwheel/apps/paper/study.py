@@ -20,6 +20,7 @@ import jax
 import numpy as np
 
 import jaxwheel as jw
+from jaxwheel._cache import cached_call
 
 #: Table 2's wheel load as a mass [kg]; W = mass × g.
 PAPER_MASS_KG = 5.0
@@ -153,9 +154,30 @@ def _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pres
     )
 
 
-def _solve_static(setup: _Setup) -> dict:
+@jax.jit(static_argnames=("options",))
+def _study_core(soil, wheels, load, slips, options):
+    """``jw.static_state`` and ``jw.sweep`` of the study as one compiled program.
+
+    The inputs were validated eagerly (:func:`_validate`); traced, the library calls
+    skip their own checks and compute the same numbers. One program instead of two, and
+    one the CLI can keep compiled between runs (:func:`jaxwheel._cache.cached_call`).
+    """
+    return jw.static_state(soil, wheels, load, options), jw.sweep(soil, wheels, load, slips, options)
+
+
+def _solve(setup: _Setup):
+    """The static state and the sweep over ``setup.all_slips`` (inputs checked eagerly first)."""
+    jw.validate_inputs(setup.soil, setup.wheels, setup.load, setup.all_slips)
+    return cached_call(
+        _study_core,
+        (setup.soil, setup.wheels, setup.load, np.asarray(setup.all_slips, float)),
+        dict(options=setup.options),
+        repr(setup.options),
+    )
+
+
+def _static_numpy(st) -> dict:
     """The static state of every wheel as numpy arrays (θ_t in degrees)."""
-    st = jw.static_state(setup.soil, setup.wheels, setup.load, setup.options)
     return {
         "delta_t": np.asarray(st.delta_t),
         "l_t": np.asarray(st.l_t),
@@ -169,7 +191,7 @@ def _solve_static(setup: _Setup) -> dict:
 
 
 def _lane(out, i: int, k: int):
-    """Lane (wheel i, slip k) of a sweep result, as a scalar Performance."""
+    """Lane (wheel i, slip k) of a sweep result held in numpy, as a scalar Performance."""
     return jax.tree_util.tree_map(lambda x: x[i, k], out)
 
 
@@ -246,13 +268,14 @@ def run_study(
     timings = {}
 
     t0 = time.perf_counter()
-    static = _solve_static(setup)
+    st, out = _solve(setup)  # one program: the static solve and the sweep
+    static = _static_numpy(st)
     timings["static"] = time.perf_counter() - t0
     g = setup.gravity
     say(f"static solve: {n} wheels, W = {W:.2f} N (g = {g:g} m/s²)  {timings['static']:.1f} s")
 
     t0 = time.perf_counter()
-    out = jw.sweep(setup.soil, setup.wheels, setup.load, setup.all_slips, setup.options)
+    out = jax.tree_util.tree_map(np.asarray, out)  # lanes are read on the host below
     swept = _sweep_numpy(out)
     timings["sweep"] = time.perf_counter() - t0
     say(
