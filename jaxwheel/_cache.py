@@ -237,4 +237,11 @@ def cached_call(fn, args: tuple, static: dict | None = None, static_key: str | N
     key = _program_key(fn, static_key, leaves, in_tree)
     if key not in _PROGRAMS:
         _PROGRAMS[key] = _load_or_compile(key, fn, args, static)
-    return _PROGRAMS[key](*args)
+    try:
+        return _PROGRAMS[key](*args)
+    except Exception:  # noqa: BLE001 - an executable that loads but does not run
+        # (e.g. a store written by another build): drop it and run the plain jit path, so
+        # a damaged cache costs a compilation, never a failed command.
+        _PROGRAMS.pop(key, None)
+        (_PROGRAM_DIR[0] / f"{key}.pickle").unlink(missing_ok=True)
+        return fn(*args, **static)
