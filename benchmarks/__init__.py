@@ -8,7 +8,9 @@ of jaxwheel:
 * :mod:`benchmarks.scipy_reference`: adaptive ``scipy.integrate.quad`` per contact
   section and ``scipy.optimize.brentq`` for the sinkage, one slip point at a time;
 * :mod:`benchmarks.numpy_reference`: vectorised NumPy over points with the same fixed
-  Gauss–Legendre rule and the same scan + Illinois refinement as jaxwheel (the fair fast peer).
+  Gauss–Legendre rule and the same root finders as jaxwheel (:mod:`benchmarks._np_root`:
+  scan + Illinois, or scan + safeguarded Newton with dual-number derivatives,
+  :mod:`benchmarks._dual`), the fair fast peer.
 
 Modules: :mod:`~benchmarks.run` (the CLI and runner), one per measurement
 (:mod:`~benchmarks.throughput`, :mod:`~benchmarks.gradient_cost`,

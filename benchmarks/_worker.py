@@ -60,12 +60,9 @@ def memory(points: int, chunk: int | None) -> dict:
             cases.plain_soil(sub.soil), cases.plain_wheel(sub.wheel), np.asarray(sub.load.W), sub.slips
         )
     sel = jax.tree_util.tree_map(lambda x: np.asarray(x)[rows], out)
-    # Braking lanes to the looser tolerance: the core splits the arcs at the zero of j(θ),
-    # the NumPy peer does not yet (benchmarks.throughput.numpy_agreement).
-    drive = b.slips >= 0
-    err = agree.check("numpy", agree.errors(sel, ref, np.asarray(sub.load.W), 0.1, None, drive))
-    agree.check("numpy (braking)", agree.errors(sel, ref, np.asarray(sub.load.W), 0.1, None, ~drive),
-                agree.BRAKING_TOLERANCE)  # fmt: skip
+    # Every lane, braking included: the peer runs the same algorithm (the arc cut at the
+    # zero of j(θ) too), and the same default options.
+    err = agree.check("numpy", agree.errors(sel, ref, np.asarray(sub.load.W), 0.1))
     del host
     return dict(
         points=b.n_points,

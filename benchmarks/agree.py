@@ -18,6 +18,11 @@ TOLERANCE = 1e-6
 #: Gauss–Legendre rule (jaxwheel and the NumPy peer alike) resolves only algebraically;
 #: at quad_order = 24 that costs up to ~5e-5 in H and T (RESULTS.md, accuracy table).
 BRAKING_TOLERANCE = 1e-4
+#: The NumPy peer against jaxwheel (float64, CPU), driving and braking lanes alike: it
+#: runs the same rules (the front arc cut at θ_m and at the zero of j) and the same root
+#: finders, so the two agree to rounding: measured at most 4.0e-13 (T, braking lanes of
+#: ``cases.batch(10_000)``; 1.8e-13 driving), for the Newton and the Illinois solver.
+NUMPY_TOLERANCE = 1e-12
 _FORCES = ("Fz", "H", "R_c", "R_w", "R", "DP")
 
 

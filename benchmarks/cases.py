@@ -60,8 +60,12 @@ def ref_options(options: jw.ModelOptions) -> Options:
         torque=options.torque,
         braking=options.braking,
         quad_order=options.quad_order,
+        solver=options.solver,
         scan_points=options.scan_points,
         refine_steps=options.refine_steps,
+        coarse_order=options.coarse_order,
+        coarse_steps=options.coarse_steps,
+        newton_steps=options.newton_steps,
     )
 
 

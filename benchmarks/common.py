@@ -26,13 +26,22 @@ STATIC_FIELDS = ("theta_t", "delta_t", "l_t", "z0")
 
 @dataclasses.dataclass(frozen=True)
 class Options:
-    """The model readings (docs/model.md options) and solver sizes, mirroring ModelOptions."""
+    """The model readings (docs/model.md options) and solver sizes, mirroring ModelOptions
+    (same names, same defaults). ``solver``: the dynamic solve, ``"newton"`` (scan and
+    ``coarse_steps`` Newton steps at ``coarse_order``, ``newton_steps`` at ``quad_order``)
+    or ``"illinois"`` (scan and ``refine_steps`` Illinois steps; with ``scan_points=32`` the
+    solver before issue 11). The SciPy reference uses only the readings and ``scan_points``
+    (its bracket scans); it refines every root by brentq and integrates adaptively."""
 
     torque: str = "paper"
     braking: str = "paper"
     quad_order: int = 24
-    scan_points: int = 32
+    solver: str = "newton"
+    scan_points: int = 12
     refine_steps: int = 12
+    coarse_order: int = 8
+    coarse_steps: int = 6
+    newton_steps: int = 2
 
 
 def to_plain(obj, fields) -> dict:

@@ -1,16 +1,20 @@
-"""Issue 11's table in one run: solvers × dtypes at 10⁴ points against both baselines,
-value_and_grad against forward, and the CLI cold and warm against a bare import.
+"""Issue 11's table in one run: solvers × dtypes against both baselines, value_and_grad
+against forward, and the CLI cold and warm against a bare import.
 
-    python -m benchmarks.issue11_table [--reps 2] [--json PATH]
+    python -m benchmarks.issue11_table [--points 10000] [--reps 2] [--json PATH]
+                                       [--skip gradients] [--skip cli]
 
 One process (the CLI figures are child processes started from it, see
-:mod:`benchmarks.cli_startup`). Solvers: the default ``ModelOptions()`` (32-point scan +
-12 Illinois steps) and the opt-in ``ModelOptions(solver="newton", scan_points=12)``
-(12-point scan + 5 safeguarded Newton steps with JVP derivatives). Each jaxwheel column
-is gated first: float64 against the SciPy reference (driving lanes 1e-6, braking lanes
-1e-4, as :mod:`benchmarks.throughput`), float32 reported as its largest relative
-difference from float64. The NumPy peer runs the default (Illinois) algorithm only.
-Prints Markdown.
+:mod:`benchmarks.cli_startup`). Solvers: "before" = ``ModelOptions(solver="illinois",
+scan_points=32)`` (32-point scan + 12 Illinois steps at quadrature order 24, the solver
+before issue 11) and "after" = the default ``ModelOptions()`` (12-point scan + 6
+safeguarded Newton steps with JVP derivatives at order 8, then 2 at order 24). Each is
+timed against the vectorised NumPy peer running the same algorithm
+(:func:`benchmarks.cases.ref_options`: the Newton peer takes its derivatives by dual
+numbers) and gated first: float64 against the SciPy reference (driving lanes 1e-6,
+braking lanes 1e-4, as :mod:`benchmarks.throughput`) and against its NumPy peer on every
+point (agree.NUMPY_TOLERANCE), float32 reported as its largest relative difference from
+float64. Prints Markdown.
 """
 
 from __future__ import annotations
@@ -35,19 +39,25 @@ from .gradient_cost import gradients  # noqa: E402
 from .throughput import numpy_agreement  # noqa: E402
 
 SOLVERS = {
-    "default `ModelOptions()`": jw.ModelOptions(),
-    'Newton `ModelOptions(solver="newton", scan_points=12)`': jw.ModelOptions(
-        solver="newton", scan_points=12
+    'before: `ModelOptions(solver="illinois", scan_points=32)`': jw.ModelOptions(
+        solver="illinois", scan_points=32
     ),
+    "after: `ModelOptions()`": jw.ModelOptions(),
 }
 DTYPES = {"float64": np.float64, "float32": np.float32}
 POINTS = 10_000
 SCIPY_POINTS = 100
 
 
-def evaluations(o: jw.ModelOptions) -> int:
-    """Residual (F_z) evaluations per dynamic solve: scan + refinement + the final one."""
-    return o.scan_points + (o.refine_steps if o.solver == "illinois" else o.newton_steps) + 1
+def evaluations(o: jw.ModelOptions) -> str:
+    """Residual (F_z) evaluations per dynamic solve by kind and quadrature order: the scan,
+    the refinement (a JVP is one forward-mode evaluation), and the final forces."""
+    q = o.quad_order
+    if o.solver == "illinois":
+        return f"{o.scan_points} + {o.refine_steps} + 1 at q={q}"
+    qc = min(o.coarse_order, q)
+    coarse = f"{o.scan_points} + {o.coarse_steps} JVP" if o.coarse_steps else f"{o.scan_points}"
+    return f"{coarse} at q={qc}, {o.newton_steps} JVP + 1 at q={q}"
 
 
 def _cast(tree, dtype):
@@ -100,32 +110,33 @@ def _gates(b: cases.Batch, outs: dict, ref_sp: dict, rows) -> dict:
     return gate
 
 
-def throughput_table(reps: int) -> dict:
-    b = cases.batch(POINTS)
+def throughput_table(reps: int, points: int = POINTS, scipy_points: int = SCIPY_POINTS) -> dict:
+    b = cases.batch(points)
     fns, outs = _sweeps(b)
-    rows = scipy_rows(b, SCIPY_POINTS)
+    rows = scipy_rows(b, scipy_points)
     ref_sp, t_sp = run_scipy(b, rows, cases.ref_options(jw.ModelOptions()))
     gate = _gates(b, outs, ref_sp, rows)
-    opts = cases.ref_options(jw.ModelOptions())
-    np_err = numpy_agreement(b, outs[(next(iter(SOLVERS)), "float64")], run_numpy(b, opts))
+    np_err = {}
+    for sname, o in SOLVERS.items():
+        opts = cases.ref_options(o)
+        np_err[sname] = numpy_agreement(b, outs[(sname, "float64")], run_numpy(b, opts))
+        fns[("numpy", sname)] = lambda opts=opts: run_numpy(b, opts)
     del outs
-    fns["numpy"] = lambda: run_numpy(b, opts)
     t = interleaved(fns, reps)
     us_sp = t_sp / ref_sp["z"].size * 1e6
-    us_np = t["numpy"]["best"] / b.n_points * 1e6
+    us_np = {s: t[("numpy", s)]["best"] / b.n_points * 1e6 for s in SOLVERS}
     table = []
-    for sname, dname in (k for k in fns if k != "numpy"):
+    for sname, dname in (k for k in fns if k[0] != "numpy"):
         us = t[(sname, dname)]["best"] / b.n_points * 1e6
-        n_ev = evaluations(SOLVERS[sname])
         table.append(
             dict(
                 solver=sname,
                 dtype=dname,
-                evaluations=n_ev,
+                evaluations=evaluations(SOLVERS[sname]),
                 us_per_point=us,
-                us_per_evaluation=us / n_ev,
+                numpy_us_per_point=us_np[sname],
                 x_scipy=us_sp / us,
-                x_numpy=us_np / us,
+                x_numpy=us_np[sname] / us,
                 agreement=gate[(sname, dname)],
             )
         )
@@ -141,14 +152,14 @@ def throughput_table(reps: int) -> dict:
 
 def _markdown_throughput(th: dict) -> str:
     rows = [
-        "| solver | dtype | residual evaluations per point | µs/point | µs/evaluation"
-        " | × SciPy | × NumPy peer | agreement |",
-        "|---|---|---:|---:|---:|---:|---:|---|",
+        "| solver | dtype | residual evaluations per point | µs/point | NumPy peer (same"
+        " algorithm) µs/point | × SciPy | × NumPy peer | agreement |",
+        "|---|---|---|---:|---:|---:|---:|---|",
     ]
     for r in th["table"]:
         rows.append(
             f"| {r['solver']} | {r['dtype']} | {r['evaluations']} | {r['us_per_point']:.1f}"
-            f" | {r['us_per_evaluation']:.2f} | ×{r['x_scipy']:.1f} | ×{r['x_numpy']:.2f}"
+            f" | {r['numpy_us_per_point']:.1f} | ×{r['x_scipy']:.1f} | ×{r['x_numpy']:.2f}"
             f" | {r['agreement']} |"
         )
     return "\n".join(rows)
@@ -171,24 +182,30 @@ def _markdown_gradients(grads: dict) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.issue11_table")
     ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--points", type=int, default=POINTS, help="batch size (cases.batch)")
+    ap.add_argument("--scipy-points", type=int, default=SCIPY_POINTS, help="SciPy subsample")
+    ap.add_argument("--skip", action="append", choices=("gradients", "cli"), default=[])
     ap.add_argument("--json", metavar="PATH")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     res = dict(load_avg_start=os.getloadavg(), jax=jax.__version__)
     print(f"load average at start {res['load_avg_start']}", flush=True)
-    res["throughput"] = throughput_table(args.reps)
+    res["throughput"] = throughput_table(args.reps, args.points, args.scipy_points)
     res["load_avg_after_throughput"] = os.getloadavg()
     print(_markdown_throughput(res["throughput"]), flush=True)
-    res["gradients"] = {s: gradients(max(args.reps, 3), o) for s, o in SOLVERS.items()}
-    print(_markdown_gradients(res["gradients"]), flush=True)
-    res["cli"] = cli_startup.measure(args.reps)
-    print(cli_startup.markdown(res["cli"]), flush=True)
+    if "gradients" not in args.skip:
+        res["gradients"] = {s: gradients(max(args.reps, 3), o) for s, o in SOLVERS.items()}
+        print(_markdown_gradients(res["gradients"]), flush=True)
+    if "cli" not in args.skip:
+        res["cli"] = cli_startup.measure(args.reps)
+        print(cli_startup.markdown(res["cli"]), flush=True)
     res["load_avg_end"] = os.getloadavg()
     res["wall_s"] = time.perf_counter() - t0
     th = res["throughput"]
+    peers = ", ".join(f"{s.split(':')[0]} {us:.1f}" for s, us in th["numpy_us_per_point"].items())
     print(
         f"SciPy {th['scipy_us_per_point']:.0f} µs/point ({th['scipy_points']} points),"
-        f" NumPy peer {th['numpy_us_per_point']:.1f} µs/point; wall {res['wall_s']:.0f} s;"
+        f" NumPy peer µs/point: {peers}; wall {res['wall_s']:.0f} s;"
         f" load average at end {res['load_avg_end']}"
     )
     if args.json:

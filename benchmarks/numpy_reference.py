@@ -2,17 +2,22 @@
 
 The same model as :mod:`benchmarks.scipy_reference` (see its docstring for the
 equations), written the way a careful NumPy user would: every quantity an array over
-points, every contact section integrated with the same fixed ``quad_order``-point
-Gauss–Legendre rule as jaxwheel (nodes of shape (N, Q), clustered by θ = b − (b − a)v²
-at the ends where σ ~ (distance)^n), and the same root finder: a ``scan_points`` scan for
-the first cell where the residual turns non-negative, then ``refine_steps`` fixed Illinois
-steps (vectorised over points, so no lane stops early), in the same variables
-(θ_t for the static solve; x ∈ [0, 1] with rut depth z − δ_t = (r − δ_t) x⁴ for the
-dynamic one). It imports nothing from jaxwheel.
+points, every contact section integrated with the same fixed Gauss–Legendre rule as
+jaxwheel (nodes of shape (N, Q), clustered by θ = b − (b − a)v² at the ends where
+σ ~ (distance)^n; the front arc cut at θ_m and, under braking, at the zero of the shear
+displacement j), and the same root finders (:mod:`benchmarks._np_root`), in the same
+variables (θ_t for the static solve: 2 × 128-point scans split at the kink l_t = b, then
+``refine_steps`` Illinois steps; x ∈ [0, 1] with rut depth z − δ_t = (r − δ_t) x⁴ for the
+dynamic one). The dynamic solve is ``Options.solver``: ``"newton"`` (jaxwheel's default:
+a ``scan_points`` scan and ``coarse_steps`` safeguarded Newton steps at ``coarse_order``,
+``newton_steps`` at ``quad_order``, dg/dx by forward-mode dual numbers,
+:mod:`benchmarks._dual`) or ``"illinois"`` (scan + ``refine_steps`` Illinois steps at
+``quad_order``). Every lane does the same work (no lane stops early), as under ``vmap``.
+It imports nothing from jaxwheel.
 
 Only arrays of shape (N,) and (N, Q) are formed (the scan loops over its points), so
-memory stays ~ N·Q·8 bytes times a few dozen temporaries; :func:`sweep` takes
-``chunk_size`` to bound it.
+memory stays ~ N·Q·8 bytes times a few dozen temporaries (twice that for dual numbers);
+:func:`sweep` takes ``chunk_size`` to bound it.
 """
 
 from __future__ import annotations
@@ -22,9 +27,14 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from ._dual import value_and_derivative
+from ._np_root import first_root, first_root_newton
 from .common import DEFAULT_OPTIONS, RIGID_CUT, SOIL_FIELDS, WHEEL_FIELDS, Options
 
 _HALF_PI = np.pi / 2
+#: Scan points per bracket of the static solve (jaxwheel ``STATIC_SCAN_POINTS``): the
+#: static solve runs once per design and ignores ``Options.scan_points``, as jaxwheel's does.
+STATIC_SCAN_POINTS = 128
 
 
 @functools.cache
@@ -37,6 +47,12 @@ def _pow(x: np.ndarray, p) -> np.ndarray:
     """x^p where x > 0, else 0."""
     pos = x > 0
     return np.where(pos, np.power(np.where(pos, x, 1.0), p), 0.0)
+
+
+def _sqrt0(x):
+    """√x for x > 0, 0 else; a zero tangent at 0 when x is a dual number."""
+    pos = x > 0
+    return np.where(pos, np.sqrt(np.where(pos, x, 1.0)), 0.0)
 
 
 def _div(num, den, fill=0.0):
@@ -54,37 +70,6 @@ def _nodes(a: np.ndarray, b: np.ndarray, order: int, singular_end: str | None = 
     if singular_end == "a":
         return a[:, None] + d * u**2, 2 * d * u * w
     return a[:, None] + d * u, d * w
-
-
-def _first_root(g, lo, hi, scan_points, refine_steps):
-    """Vectorised first root of g on [lo, hi] (scan + fixed Illinois steps); (x, found)."""
-    t = np.linspace(0.0, 1.0, scan_points)
-    xs = lo[:, None] + (hi - lo)[:, None] * t
-    gs = np.stack([g(xs[:, i]) for i in range(scan_points)], axis=1)
-    nonneg = gs >= 0
-    found = nonneg.any(axis=1) & np.isfinite(gs).all(axis=1)
-    first = np.argmax(nonneg, axis=1)
-    rows = np.arange(lo.shape[0])
-    i0 = np.maximum(first - 1, 0)
-    a, b = xs[rows, i0], xs[rows, first]
-    ga, gb = gs[rows, i0], gs[rows, first]
-    last = np.zeros_like(a)
-    for _ in range(refine_steps):
-        den = gb - ga
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(den > 0, b - gb * (b - a) / np.where(den > 0, den, 1.0), 0.5 * (a + b))
-        x = np.clip(x, np.minimum(a, b), np.maximum(a, b))
-        gx = g(x)
-        up = gx >= 0
-        a, ga, b, gb = (
-            np.where(up, a, x),
-            np.where(up, np.where(last == 1, 0.5 * ga, ga), gx),
-            np.where(up, x, b),
-            np.where(up, gx, np.where(last == -1, 0.5 * gb, gb)),
-        )
-        last = np.where(up, 1.0, -1.0)
-    x = np.where(np.abs(ga) < np.abs(gb), a, b)
-    return np.where(found, x, hi), found
 
 
 def _broadcast(soil: Mapping, wheel: Mapping, W, *extra):
@@ -128,18 +113,24 @@ def solve_static(soil, wheel, W, options: Options = DEFAULT_OPTIONS) -> dict:
         return dict(theta_t=zeros, delta_t=zeros, l_t=zeros, z0=z_rigid, rigid=np.ones(W.shape, bool),
                     feasible=z_rigid < r)  # fmt: skip
     g = lambda t: static_load(t, soil, wheel) - W  # noqa: E731
-    rigid = g(np.full_like(W, RIGID_CUT)) >= 0
-    theta, found = _first_root(
-        g, np.full_like(W, RIGID_CUT), np.full_like(W, _HALF_PI), options.scan_points, options.refine_steps
-    )
-    flexible = ~rigid & found
+    cut = np.full_like(W, RIGID_CUT)
+    rigid = g(cut) >= 0
+    # Two brackets split at the kink of F_z0 where l_t = b (eq 4), as jaxwheel does: the
+    # smallest root is the first bracket's if it has one.
+    kink = np.clip(np.arcsin(np.clip(b / D, 0.0, 1.0)), RIGID_CUT, _HALF_PI)
+    kink = np.broadcast_to(kink, W.shape)
+    steps = options.refine_steps
+    theta_1, found_1 = first_root(g, cut, kink, STATIC_SCAN_POINTS, steps)
+    theta_2, found_2 = first_root(g, kink, np.full_like(W, _HALF_PI), STATIC_SCAN_POINTS, steps)
+    theta = np.where(found_1, theta_1, theta_2)
+    flexible = ~rigid & (found_1 | found_2)
     theta = np.where(flexible, theta, 0.0)
     delta_t = 2 * r * np.sin(0.5 * theta) ** 2
     l_t = 2 * r * np.sin(theta)
     z0_flex = _pow(_div(wheel["P_w"], _div(soil["k_c"], np.minimum(l_t, b)) + soil["k_phi"]), 1 / n)
     z0 = np.where(flexible, z0_flex, z_rigid)
-    return dict(theta_t=theta, delta_t=delta_t, l_t=l_t, z0=z0, rigid=rigid,
-                feasible=flexible | (rigid & (z_rigid < r)))  # fmt: skip
+    feasible = (flexible & (z0_flex + delta_t < r)) | (rigid & (z_rigid < r))
+    return dict(theta_t=theta, delta_t=delta_t, l_t=l_t, z0=z0, rigid=rigid, feasible=feasible)
 
 
 def _cos_difference(a, b):
@@ -160,7 +151,8 @@ class _Patch:
         self.z_flat = z_flat
         self.z = static["delta_t"] + z_flat
         theta_f = self.theta_f = 2 * np.arcsin(np.sqrt(np.clip(self.z / (2 * r), 0, 1)))
-        self.theta_r = -2 * np.arcsin(np.sqrt(np.clip(soil["lam"] * self.z / (2 * r), 0, 1)))
+        # √ with a zero tangent at 0 (jaxwheel safe_sqrt: λz = 0 gives θ_r = 0 and no NaN)
+        self.theta_r = -2 * np.arcsin(_sqrt0(np.clip(soil["lam"] * self.z / (2 * r), 0, 1)))
         self.theta_m = (soil["a_0"] + soil["a_1"] * slip) * theta_f
         self.theta_t, self.delta_t, self.l_t = static["theta_t"], static["delta_t"], static["l_t"]
         self.n = soil["n"][:, None]
@@ -197,54 +189,113 @@ class _Patch:
 
     def tau(self, sigma, j):
         k = self.soil["k"][:, None]
-        mob = np.where(j >= 0, -np.expm1(-np.maximum(j, 0) / k), np.expm1(np.minimum(j, 0) / k))
+        # sign(j)(1 − exp(−|j|/k)), each branch on its own sign (jaxwheel shear_mobilisation)
+        pos = j >= 0
+        mob = np.where(pos, -np.expm1(-np.where(pos, j, 0.0) / k), np.expm1(np.where(pos, 0.0, j) / k))
         return (self.soil["c"][:, None] + sigma * self.tan_phi) * mob
 
-    def pieces(self):
-        """(lower, upper, σ, end where σ → 0) of the front-peak, front-rear and rear-arc pieces."""
+    def front_shear_reversal(self):
+        """θ_j ∈ (θ_t, θ_f) where j (eq 11) changes sign on the front arc, and a flag.
+
+        j/r = α(θ_f − θ) − β(sin θ_f − sin θ), (α, β) = (1, 1 − s) or (1 + s, 1) (kinematic
+        braking). Braking, it reverses inside the arc when α > β cos θ_f and j(θ_t) < 0;
+        8 Newton steps from θ_t find the zero (jaxwheel ``front_shear_reversal``). θ_f and
+        False where there is none."""
+        s, tf, tt = self.slip, self.theta_f, self.theta_t
+        if self.options.braking == "kinematic":
+            alpha, beta = np.where(s < 0, 1.0 + s, 1.0), np.where(s < 0, 1.0, 1.0 - s)
+        else:
+            alpha, beta = np.ones_like(s), 1.0 - s
+
+        def f(th):  # j / r, with sin θ_f − sin θ free of cancellation
+            return alpha * (tf - th) - beta * 2.0 * np.cos(0.5 * (tf + th)) * np.sin(0.5 * (tf - th))
+
+        reverses = (s < 0) & (alpha > beta * np.cos(tf)) & (f(tt) < 0) & (tf > tt)
+        th = tt
+        for _ in range(8):
+            slope = beta * np.cos(th) - alpha
+            ok = slope > 0
+            th = np.clip(th - np.where(ok, f(th) / np.where(ok, slope, 1.0), 0.0), tt, tf)
+        return np.where(reverses, th, tf), reverses
+
+    def rows(self):
+        """(lower, upper, σ law, end where σ → 0) of the four arc rows (jaxwheel ``_arc_pieces``).
+
+        0 = [p₂, θ_f] (σ_f), 1 = [θ_t, p₁] (σ_r), 2 = rear arc (σ_r), 3 = [p₁, p₂] (σ_f beyond
+        θ_m', else σ_r), p₁ = min(θ_m', cut), p₂ = max(θ_m', cut): the front arc cut at θ_m'
+        and at the zero θ_j of j under braking (else at the middle of [θ_m', θ_f])."""
         tm = np.clip(self.theta_m, self.theta_t, self.theta_f)
         rear_lo = np.minimum(self.theta_r, -self.theta_t)  # zero length when no rear arc
+        theta_j, reverses = self.front_shear_reversal()
+        cut = np.where(reverses, theta_j, 0.5 * (tm + self.theta_f))
+        p1, p2 = np.minimum(tm, cut), np.maximum(tm, cut)
+        beyond = (cut >= tm)[:, None]
+
+        def middle(th):
+            return np.where(beyond, self.sigma_f(th), self.sigma_r(th))
+
         return [
-            (tm, self.theta_f, self.sigma_f, "b"),
-            (self.theta_t, tm, self.sigma_r, None),
+            (p2, self.theta_f, self.sigma_f, "b"),
+            (self.theta_t, p1, self.sigma_r, None),
             (rear_lo, -self.theta_t, self.sigma_r, "a"),
+            (p1, p2, middle, None),
         ]
 
 
 def _vertical(p: _Patch, order: int):
+    """F_z [N] (eq 13) of the patch at quadrature order ``order``."""
     total = p.sigma_t * p.b * p.l_t
-    for a, b, sig, end in p.pieces():
+    for a, b, sig, end in p.rows():
         th, w = _nodes(a, b, order, end)
         s = sig(th)
         total = total + p.r * p.b * np.sum(w * (p.tau(s, p.j_arc(th)) * np.sin(th) + s * np.cos(th)), axis=1)
     return total
 
 
+def _solve_rut_variable(soil, wheel, W, static, slip, options: Options):
+    """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (r − δ_t) x⁴), found flag.
+
+    ``solver="newton"``: scan and ``coarse_steps`` Newton steps at ``coarse_order``, then
+    ``newton_steps`` at ``quad_order``, derivatives by dual numbers; ``"illinois"``: scan
+    and ``refine_steps`` Illinois steps at ``quad_order`` (jaxwheel ``_solve_rut_variable``)."""
+    # x ∈ [0, 1] with rut depth u = (r − δ_t) x⁴ (jaxwheel's solver variable; the first
+    # root in x is the first in z, the map being monotone).
+    span = wheel["D"] / 2 - static["delta_t"]
+
+    def residual(order):
+        return lambda x: _vertical(_Patch(span * x**4, soil, wheel, static, slip, options), order) - W
+
+    def with_slope(order):
+        return lambda x: value_and_derivative(residual(order), x)
+
+    lo, hi, q = np.zeros_like(W), np.ones_like(W), options.quad_order
+    if options.solver == "illinois":
+        return first_root(residual(q), lo, hi, options.scan_points, options.refine_steps)
+    qc = min(options.coarse_order, q)
+    return first_root_newton(
+        with_slope(q), lo, hi, options.scan_points, options.newton_steps,
+        residual(qc), with_slope(qc), options.coarse_steps,
+    )  # fmt: skip
+
+
 def _points(soil, wheel, W, static, slip, options: Options) -> dict:
     """Dynamic solve and forces at N points with their static states (arrays (N,))."""
     order = options.quad_order
-
-    # Unknown: x ∈ [0, 1] with rut depth u = (r − δ_t) x⁴ (jaxwheel's solver variable;
-    # the first root in x is the first in z, the map being monotone).
+    x, found = _solve_rut_variable(soil, wheel, W, static, slip, options)
     span = wheel["D"] / 2 - static["delta_t"]
-
-    def residual(x):
-        return _vertical(_Patch(span * x**4, soil, wheel, static, slip, options), order) - W
-
-    x, found = _first_root(
-        residual, np.zeros_like(W), np.ones_like(W), options.scan_points, options.refine_steps
-    )
     p = _Patch(span * x**4, soil, wheel, static, slip, options)
     theta_f = p.theta_f
     r, b = p.r, p.b
     acc = []
-    for a, bb, sig, end in p.pieces():
+    for a, bb, sig, end in p.rows():
         th, w = _nodes(a, bb, order, end)
         s = sig(th)
         tau = p.tau(s, p.j_arc(th))
         sn, cs = np.sin(th), np.cos(th)
-        acc.append([np.sum(w * x, axis=1) for x in (tau * sn + s * cs, tau * cs, s * sn, tau)])
-    fp, fr, rr = acc
+        acc.append([np.sum(w * f, axis=1) for f in (tau * sn + s * cs, tau * cs, s * sn, tau)])
+    # Rows 0 and 3 are the front arc beyond the first cut, row 1 before it, row 2 the rear.
+    fp = [a + m for a, m in zip(acc[0], acc[3], strict=True)]
+    fr, rr = acc[1], acc[2]
     th, w = _nodes(-p.theta_t, p.theta_t, order)
     sec2 = 1 / np.cos(th) ** 2
     flat_shear = np.sum(w * p.tau(p.sigma_t[:, None], p.j_flat(th)) * sec2, axis=1)

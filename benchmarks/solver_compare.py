@@ -4,12 +4,12 @@
 
 "before" is ``ModelOptions(solver="illinois", scan_points=32)`` (the earlier 32-point
 scan + 12 Illinois steps, with today's quadrature);
-"after" is ``ModelOptions(solver="newton", scan_points=12)``
-(12-point scan + 5 safeguarded Newton steps with JVP derivatives). Both run on the same
+"after" is the default ``ModelOptions()`` (12-point scan + 6 safeguarded Newton steps
+with JVP derivatives at quadrature order 8, then 2 at order 24). Both run on the same
 batch (:func:`benchmarks.cases.batch`), interleaved, best of ``reps``, in float64 and in
 float32 (inputs cast; the library follows the input dtype), beside the SciPy reference
-(a subsample of whole slip rows) and the vectorised NumPy peer (which still runs the
-Illinois solver). Prints a Markdown table.
+(a subsample of whole slip rows) and the vectorised NumPy peer running the same
+algorithm as each (dual-number derivatives for Newton). Prints a Markdown table.
 """
 
 from __future__ import annotations
@@ -28,15 +28,10 @@ import jaxwheel as jw  # noqa: E402
 from . import cases  # noqa: E402
 from . import scipy_reference as spref  # noqa: E402
 from .baselines import run_numpy, run_scipy, scipy_rows  # noqa: E402
+from .issue11_table import evaluations as _evals  # noqa: E402
 
 BEFORE = jw.ModelOptions(solver="illinois", scan_points=32, refine_steps=12)
-AFTER = jw.ModelOptions(solver="newton", scan_points=12, newton_steps=5)
-
-
-def _evals(o: jw.ModelOptions) -> str:
-    if o.solver == "illinois":
-        return f"{o.scan_points} + {o.refine_steps} + 1 = {o.scan_points + o.refine_steps + 1}"
-    return f"{o.scan_points} + {o.newton_steps} JVP + 1 = {o.scan_points + o.newton_steps + 1}"
+AFTER = jw.ModelOptions()
 
 
 def _cast(tree, dtype):
@@ -66,22 +61,22 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             f()
             best[k] = min(best[k], time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    npref_opts = cases.ref_options(BEFORE)
-    run_numpy(b, npref_opts)
-    t_np = time.perf_counter() - t0
+    us_np = {}
+    for name, o in (("before", BEFORE), ("after", AFTER)):
+        t0 = time.perf_counter()
+        run_numpy(b, cases.ref_options(o))  # the peer running the same algorithm
+        us_np[name] = (time.perf_counter() - t0) / n * 1e6
     rows = scipy_rows(b, 40)
     _, t_sp = run_scipy(b, rows, spref.Options())
     us_sp = t_sp / (rows.size * b.slips.size) * 1e6
-    us_np = t_np / n * 1e6
     print(f"{n} points; SciPy reference {us_sp:.0f} µs/point ({rows.size * b.slips.size} points), "
-          f"NumPy peer (Illinois, 32 + 12) {us_np:.1f} µs/point")  # fmt: skip
-    print("| solver | residual evaluations per point | dtype | µs/point | × SciPy | × NumPy peer |")
+          f"NumPy peer before {us_np['before']:.1f}, after {us_np['after']:.1f} µs/point")  # fmt: skip
+    print("| solver | residual evaluations per point | dtype | µs/point | × SciPy | × NumPy peer (same) |")
     print("|---|---|---|---|---|---|")
     for (name, dname), t in best.items():
         us = t / n * 1e6
         o = BEFORE if name == "before" else AFTER
-        print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{us_np / us:.2f} |")
+        print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{us_np[name] / us:.2f} |")
     return 0
 
 

@@ -58,16 +58,16 @@ def _numpy_gate(b: cases.Batch, out, opts, chunk) -> tuple[dict, float]:
 
 
 def numpy_agreement(b: cases.Batch, out, ref_np: dict) -> dict:
-    """Driving lanes to 1e-6; braking lanes to agree.BRAKING_TOLERANCE, because the core
-    splits the arcs at the zero of j(θ) under braking and the NumPy peer does not yet
-    (they differ by ~1e-6 there; driving lanes agree to ~1e-14)."""
+    """Driving and braking lanes, each to agree.NUMPY_TOLERANCE (the peer runs the same
+    algorithm, the front arc's cut at the zero of j(θ) under braking included)."""
     W = np.asarray(b.load.W, float)
     r = float(np.asarray(b.wheel.r))
     drive = b.slips >= 0
-    row = dict(numpy_max_rel_err=agree.check("numpy", agree.errors(out, ref_np, W, r, None, drive)))
+    tol = agree.NUMPY_TOLERANCE
+    row = dict(numpy_max_rel_err=agree.check("numpy", agree.errors(out, ref_np, W, r, None, drive), tol))
     if (~drive).any():
         errs = agree.errors(out, ref_np, W, r, None, ~drive)
-        row["numpy_max_rel_err_braking"] = agree.check("numpy (braking lanes)", errs, agree.BRAKING_TOLERANCE)
+        row["numpy_max_rel_err_braking"] = agree.check("numpy (braking lanes)", errs, tol)
     return row
 
 

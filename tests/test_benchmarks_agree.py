@@ -4,8 +4,10 @@ The SciPy reference (adaptive quad per contact section, brentq roots, one point 
 time, no jaxwheel import) doubles as the core's independent check: a flexible wheel
 (P_w = 5000 Pa, θ_t ≈ 25°), a nearly rigid flexible one (P_w = 10000 Pa, θ_t ≈ 0.59°),
 an explicitly rigid wheel, driving and braking slip under both braking readings and
-both torque readings. The NumPy reference uses the same Gauss–Legendre rule and the
-same scan + Illinois refinement as jaxwheel, so it must agree to rounding.
+both torque readings. The NumPy reference uses the same Gauss–Legendre rule (the front
+arc cut at θ_m and, braking, at the zero of j) and the same root finders as jaxwheel
+(the default Newton solve with dual-number derivatives, and the Illinois one), so it
+must agree to rounding, braking lanes included.
 """
 
 from __future__ import annotations
@@ -19,11 +21,13 @@ import jaxwheel as jw
 from benchmarks import agree, cases
 from benchmarks import numpy_reference as npref
 from benchmarks import scipy_reference as spref
+from benchmarks._dual import value_and_derivative
 
 SLIPS = np.array([-0.6, -0.2, 0.0, 0.15, 0.5, 0.9])
-#: The NumPy peer runs the same rule and root finder, so it agrees to rounding: measured
-#: (float64) at most 2.8e-14 (DP of "flexible"; 2.2e-14 "braking-kinematic-tread", 5.1e-15
-#: "rigid"), every field. Held to about 10× that, not to the benchmark gate's 1e-6.
+#: The NumPy peer runs the same rules and root finders, so it agrees to rounding, braking
+#: lanes included: measured (float64, every field) at most 2.0e-14 (DP of "flexible" and of
+#: "braking-kinematic-tread", Newton), 1.3e-15 ("rigid"), 2.7e-14 (the Illinois test).
+#: Held to about 10× that, not to the benchmark gate's 1e-6.
 NUMPY_TOLERANCE = 3e-13
 
 CASES = {
@@ -76,6 +80,43 @@ def test_numpy_reference_agrees(case):
     ref = {k: v.reshape(np.shape(out.z)) for k, v in ref.items()}
     worst = agree.check(f"numpy ({name})", agree.errors(out, ref, float(load.W), 0.1), tol=NUMPY_TOLERANCE)
     assert worst < NUMPY_TOLERANCE
+
+
+def test_numpy_reference_illinois_agrees(soil, load):
+    """The peer's Illinois solve (the solver before issue 11) against jaxwheel's, braking
+    and driving, on the flexible and the nearly rigid wheel."""
+    wheel, _ = CASES["flexible"]
+    options = jw.ModelOptions(solver="illinois", scan_points=32, braking="kinematic")
+    out = jw.sweep(soil, wheel, load, SLIPS, options)
+    with np.errstate(all="ignore"):
+        ref = npref.sweep(
+            cases.plain_soil(soil), cases.plain_wheel(wheel), float(load.W), SLIPS, cases.ref_options(options)
+        )
+    worst = agree.check("numpy (illinois)", agree.errors(out, ref, float(load.W), 0.1), tol=NUMPY_TOLERANCE)
+    assert worst < NUMPY_TOLERANCE
+
+
+def test_numpy_dual_derivative_matches_finite_difference(soil, load):
+    """The peer's dual-number dF_z/dx (its JVP) against a central difference of its own
+    F_z, driving and braking (both braking readings), where the Newton steps run."""
+    wheel = cases.plain_wheel(jw.paper_wheel(5000.0))
+    s = cases.plain_soil(soil)
+    for braking in ("paper", "kinematic"):
+        opts = npref.Options(braking=braking)
+        s_b, w_b, (W, slip) = npref._broadcast(s, wheel, float(load.W), np.array([-0.5, -0.1, 0.2, 0.8]))
+        static = npref.solve_static(s_b, w_b, W, opts)
+        span = w_b["D"] / 2 - static["delta_t"]
+
+        def fz(x, s_b=s_b, w_b=w_b, static=static, slip=slip, span=span, opts=opts):
+            return npref._vertical(npref._Patch(span * x**4, s_b, w_b, static, slip, opts), 24)
+
+        for x0 in (0.15, 0.3, 0.45):
+            x = np.full(4, x0)
+            v, d = value_and_derivative(fz, x)
+            h = 1e-6
+            fd = (fz(x + h) - fz(x - h)) / (2 * h)
+            np.testing.assert_allclose(v, fz(x), rtol=1e-15)
+            np.testing.assert_allclose(d, fd, rtol=1e-6)
 
 
 def test_scipy_reference_static_rigid_cut(soil, load):

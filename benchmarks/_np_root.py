@@ -1,0 +1,102 @@
+"""Vectorised first-root finders of the NumPy peer: jaxwheel's two solvers, lane by lane.
+
+Both start from the same scan: ``scan_points`` points on [lo, hi] find the first cell
+[a, b] with g(a) < 0 ≤ g(b) (``found`` False where there is none, x = hi then). Then
+
+* :func:`first_root` (jaxwheel ``first_root``): ``refine_steps`` fixed Illinois
+  (modified regula falsi) steps;
+* :func:`first_root_newton` (jaxwheel ``first_root_newton``): the scan and
+  ``coarse_steps`` safeguarded Newton steps on a cheap residual, then ``newton_steps``
+  on the full one in the scan cell widened by 1e-3 of a cell each side. The derivative
+  comes with the value from ``g_dg(x) -> (g, dg/dx)`` (forward-mode dual numbers,
+  :mod:`benchmarks._dual`). Every evaluation narrows the bracket; a step that leaves it
+  by more than 4 ulps, or meets a non-positive slope, bisects instead; in the first cell
+  the step is Newton on ln(g − g(lo)) against ln(x − lo); the result is the last Newton
+  step, or the best evaluated iterate after a bisection (jaxwheel/_root.py, docs/model.md
+  "Solvers").
+
+Every lane does the same number of evaluations (no lane stops early), as under ``vmap``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _scan(g, lo, hi, scan_points):
+    """First cell [a, b] of a ``scan_points`` scan with g(a) < 0 ≤ g(b); (a, b, ga, gb, found)."""
+    t = np.linspace(0.0, 1.0, scan_points)
+    xs = lo[:, None] + (hi - lo)[:, None] * t
+    gs = np.stack([g(xs[:, i]) for i in range(scan_points)], axis=1)
+    nonneg = gs >= 0
+    found = nonneg.any(axis=1) & np.isfinite(gs).all(axis=1)
+    first = np.argmax(nonneg, axis=1)
+    rows = np.arange(lo.shape[0])
+    i0 = np.maximum(first - 1, 0)
+    return xs[rows, i0], xs[rows, first], gs[rows, i0], gs[rows, first], found
+
+
+def first_root(g, lo, hi, scan_points, refine_steps):
+    """Scan + ``refine_steps`` Illinois steps; (x, found)."""
+    a, b, ga, gb, found = _scan(g, lo, hi, scan_points)
+    last = np.zeros_like(a)
+    for _ in range(refine_steps):
+        den = gb - ga
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(den > 0, b - gb * (b - a) / np.where(den > 0, den, 1.0), 0.5 * (a + b))
+        x = np.clip(x, np.minimum(a, b), np.maximum(a, b))
+        gx = g(x)
+        up = gx >= 0
+        a, ga, b, gb = (
+            np.where(up, a, x),
+            np.where(up, np.where(last == 1, 0.5 * ga, ga), gx),
+            np.where(up, x, b),
+            np.where(up, gx, np.where(last == -1, 0.5 * gb, gb)),
+        )
+        last = np.where(up, 1.0, -1.0)
+    x = np.where(np.abs(ga) < np.abs(gb), a, b)
+    return np.where(found, x, hi), found
+
+
+def _newton_in_cell(g_dg, steps, a, b, x, lo, g_lo, first_cell):
+    """``steps`` safeguarded Newton steps from x in [a, b] (jaxwheel ``_newton_in_cell``)."""
+    slack = 4 * np.finfo(float).eps * (np.abs(a) + np.abs(b))
+    best_x, best_g = x, np.full_like(x, np.inf)
+    newton = np.ones(x.shape, bool)
+    for _ in range(steps):
+        g, dg = g_dg(x)
+        better = np.abs(g) < best_g
+        best_x, best_g = np.where(better, x, best_x), np.where(better, np.abs(g), best_g)
+        up = g >= 0
+        a, b = np.where(up, a, x), np.where(up, x, b)
+        ok = (dg > 0) & np.isfinite(dg) & np.isfinite(g)
+        x_lin = x - g / np.where(ok, dg, 1.0)
+        # Log-log Newton in the first cell: ln G = ln(g − g_lo) against t = ln(x − lo).
+        G = g - g_lo
+        pos = first_cell & ok & (G > 0) & (x > lo)
+        slope = (x - lo) * dg / np.where(pos, G, 1.0)
+        dt = -(np.log(np.where(pos, G, 1.0)) - np.log(np.where(pos, -g_lo, 1.0))) / slope
+        x_log = lo + (x - lo) * np.exp(np.clip(dt, -80.0, 80.0))
+        x_new = np.where(pos, x_log, x_lin)
+        newton = ok & (x_new >= a - slack) & (x_new <= b + slack)
+        x = np.where(newton, np.clip(x_new, a, b), 0.5 * (a + b))
+    return np.where(newton | ~np.isfinite(best_g), x, best_x)
+
+
+def first_root_newton(g_dg, lo, hi, scan_points, newton_steps, coarse_g, coarse_g_dg, coarse_steps):
+    """Scan and ``coarse_steps`` Newton steps on ``coarse_g``, then ``newton_steps`` on
+    ``g_dg`` in the widened scan cell (jaxwheel ``_bracket_and_newton``); (x, found)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        a, b, ga, gb, found = _scan(coarse_g, lo, hi, scan_points)
+        g_lo = np.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
+        first_cell = (a <= lo) & (ga < 0)
+        den = gb - ga
+        secant = b - gb * (b - a) / np.where(den > 0, den, 1.0)
+        x = np.clip(np.where(first_cell | ~(den > 0), b, secant), a, b)
+        if coarse_steps:
+            x = _newton_in_cell(coarse_g_dg, coarse_steps, a, b, x, lo, g_lo, first_cell)
+        pad = 1e-3 * (hi - lo) / (scan_points - 1)
+        a = np.where(a > lo, np.maximum(a - pad, lo), a)
+        b = np.minimum(b + pad, hi)
+        x = _newton_in_cell(g_dg, newton_steps, a, b, x, lo, g_lo, first_cell)
+    return np.where(found, x, hi), found
