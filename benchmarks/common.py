@@ -43,6 +43,10 @@ class Options:
     coarse_steps: int = 6
     newton_steps: int = 2
 
+    def __post_init__(self) -> None:
+        if self.solver not in ("newton", "illinois"):
+            raise ValueError(f"Options.solver = {self.solver!r}; valid: ('newton', 'illinois')")
+
 
 def to_plain(obj, fields) -> dict:
     """Fields of a dataclass-like object as a dict (floats, or arrays when batched)."""
