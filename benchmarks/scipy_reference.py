@@ -40,6 +40,11 @@ EPSABS = 1e-13
 EPSREL = 1e-12
 QUAD_LIMIT = 200
 _HALF_PI = math.pi / 2
+#: Bracket scan of the reference's root finds (then brentq), fixed here rather than read
+#: from ``Options.scan_points``: the reference does not follow the library's solver
+#: settings (whose scan became 12 points), and 32 is the scan it had when issue 11 timed
+#: it (710 µs a point), so its cost stays the same baseline.
+SCAN_POINTS = 32
 
 
 def _pow(x: float, p: float) -> float:
@@ -102,7 +107,7 @@ def solve_static(soil: Mapping, wheel: Mapping, W: float, options: Options = DEF
     g = lambda t: static_load(t, soil, wheel) - W  # noqa: E731
     if g(RIGID_CUT) >= 0:  # the smallest root lies below the 0.5° cut: rigid (Sec 3.1)
         return rigid_state
-    theta_t, found = _first_root(g, RIGID_CUT, _HALF_PI, options.scan_points)
+    theta_t, found = _first_root(g, RIGID_CUT, _HALF_PI, SCAN_POINTS)
     if not found:
         return dict(
             theta_t=math.nan, delta_t=math.nan, l_t=math.nan, z0=math.nan, rigid=False, feasible=False
@@ -212,7 +217,7 @@ def performance(
     def residual(theta_f):
         return _vertical(_Patch(theta_f, soil, wheel, static, slip, options), tol) - W
 
-    theta_f, found = _first_root(residual, theta_t, _HALF_PI, options.scan_points)
+    theta_f, found = _first_root(residual, theta_t, _HALF_PI, SCAN_POINTS)
     out["dynamic_found"] = found
     if not found:
         out.update(dict.fromkeys(nan_fields, math.nan))
