@@ -112,12 +112,30 @@ def flat_patch(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> tuple[jax.Array,
     return delta_t, l_t, z0
 
 
+def arc_bracket(z0: jax.Array, delta: jax.Array, n: jax.Array) -> jax.Array:
+    """{(3−n)[(z0+δ)^{3/2} − δ^{3/2}] − 3 z0 √δ} / 3 [m^{3/2}] (eq 2), without cancellation.
+
+    With a = z0 + δ, a^{3/2} − δ^{3/2} = z0 (a + √(aδ) + δ)/(√a + √δ), and
+    √(aδ) = δ + √δ z0/(√a + √δ), so that
+
+        bracket = z0 [3(1 − n) δ + (3 − n) z0 − n √δ z0/(√a + √δ)] / (3 (√a + √δ)),
+
+    the same number, but for z0 ≪ δ the printed form subtracts two terms that agree in
+    their leading order (exactly so for n = 1), which cost float32 every digit of the
+    arcs' load (docs/model.md, "float32"). z0 > 0 (eq 4 with P_w > 0).
+    """
+    root_a, root_d = safe_sqrt(z0 + delta), safe_sqrt(delta)
+    s = root_a + root_d
+    inner = 3.0 * (1.0 - n) * delta + (3.0 - n) * z0 - n * root_d * safe_div(z0, s)
+    return safe_div(z0 * inner, 3.0 * s)
+
+
 def static_load(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> jax.Array:
     """F_z0 [N] at deflection angle θ_t [rad] (eqs 1–4). θ_t must be > 0."""
     delta, l_t, z0 = flat_patch(theta_t, soil, wheel)
     n = soil.n
     zd = z0 + delta
-    bracket = ((3.0 - n) * (safe_pow(zd, 1.5) - safe_pow(delta, 1.5)) - 3.0 * z0 * safe_sqrt(delta)) / 3.0
+    bracket = arc_bracket(z0, delta, n)
     F_s = wheel.b * bekker_modulus(soil, l_t) * jnp.sqrt(wheel.D) * safe_pow(zd, n - 1.0) * bracket
     return wheel.P_w * wheel.b * l_t + 2.0 * F_s
 
