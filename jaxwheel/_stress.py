@@ -118,10 +118,16 @@ def sigma_front(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Arra
 
 
 def sigma_rear(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
-    """σ_r(θ) [Pa], the stress behind the peak, Wong–Reece form (eq 5 with its sign)."""
+    """σ_r(θ) [Pa], the stress behind the peak, Wong–Reece form (eq 5 with its sign).
+
+    The point takes the σ_f of the angle θ_e = θ_f − d, d = (θ − θ_r)(θ_f − θ_m)/(θ_m − θ_r);
+    cos θ_e − cos θ_f = 2 sin(θ_f − d/2) sin(d/2) is written with d itself (forming θ_e
+    and subtracting θ_f again would lose d's digits near θ_r, where d is small).
+    """
     span = safe_div(g.theta_f - g.theta_m, g.theta_m - g.theta_r)
-    equiv = g.theta_f - (theta - g.theta_r) * span  # the angle whose σ_f this point takes
-    return peak_stress(soil, wheel) * safe_pow(_cos_difference(equiv, g.theta_f), soil.n)
+    d = (theta - g.theta_r) * span  # θ_f minus the angle whose σ_f this point takes
+    cos_diff = 2.0 * jnp.sin(g.theta_f - 0.5 * d) * jnp.sin(0.5 * d)
+    return peak_stress(soil, wheel) * safe_pow(cos_diff, soil.n)
 
 
 def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
@@ -133,22 +139,59 @@ def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
 def shear_displacement_arc(theta, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
     """j(θ) [m] on the arcs (eq 11; braked-wheel form for s < 0 under ``kinematic``);
     r is the shear radius r_s = r + h_g of a grousered wheel (:mod:`jaxwheel._grousers`)."""
+    return _arc_displacement(0.5 * (g.theta_f - theta), g, wheel, options)
+
+
+def _arc_displacement(h, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
+    """j [m] of eq 11 at the angle θ = θ_f − 2h, written in h = (θ_f − θ)/2.
+
+    With m = (θ_f + θ)/2 = θ_f − h: θ_f − θ = 2h, sin θ_f − sin θ = 2 cos m sin h, and
+    their difference 2(h − sin h) + 4 sin h sin²(m/2), each term free of cancellation
+    (at small slip the printed form subtracts two nearly equal numbers; docs/model.md,
+    "float32"): j_paper/r = base + s (sin θ_f − sin θ), j_braked/r = base + s (θ_f − θ).
+    """
     r = shear_radius(wheel)
     s = g.slip
-    d_theta = g.theta_f - theta
-    d_sin = jnp.sin(g.theta_f) - jnp.sin(theta)
-    j_paper = r * (d_theta - (1.0 - s) * d_sin)
+    sin_h = jnp.sin(h)
+    d_theta = 2.0 * h
+    d_sin = 2.0 * jnp.cos(g.theta_f - h) * sin_h
+    base = 2.0 * _h_minus_sin(h) + 4.0 * sin_h * jnp.sin(0.5 * (g.theta_f - h)) ** 2
+    j_paper = r * (base + s * d_sin)
     if options.braking == "paper":
         return j_paper
-    j_braked = r * ((1.0 + s) * d_theta - d_sin)
+    j_braked = r * (base + s * d_theta)
     return jnp.where(s < 0, j_braked, j_paper)
+
+
+def _h_minus_sin(h):
+    """h − sin h without cancellation: its Taylor series h³/3! − h⁵/5! + … (Horner, to
+    h¹⁹, truncation below 1e-17 relative) for |h| < 1, the plain difference beyond
+    (where it loses at most a factor 6/h² ≤ 6 of relative precision)."""
+    h2 = h * h
+    series = jnp.ones_like(h)
+    for k in range(9, 1, -1):  # 1 − h²/(4·5)(1 − h²/(6·7)(… (1 − h²/(18·19))))
+        series = 1.0 - h2 / (2.0 * k * (2.0 * k + 1.0)) * series
+    small = jnp.abs(h) < 1.0
+    return jnp.where(small, h * h2 / 6.0 * series, h - jnp.sin(h))
 
 
 def shear_displacement_flat(theta, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
     """j(θ) [m] on the flat section (eq 12): j(θ_t) plus the slip of the tread along it."""
     r = wheel.r
-    j_t = shear_displacement_arc(g.theta_t, g, wheel, options)
+    j_t = _arc_displacement(_front_half_span(g, wheel), g, wheel, options)
     return j_t + g.slip * (r * jnp.sin(g.theta_t) - (r - g.delta_t) * jnp.tan(theta))
+
+
+def _front_half_span(g: ContactGeometry, wheel: Wheel) -> jax.Array:
+    """(θ_f − θ_t)/2 [rad] from the rut depth itself, not as a difference of the angles.
+
+    sin²(θ_f/2) − sin²(θ_t/2) = (z − δ_t)/(2r) (eqs 3, 6) and sin²A − sin²B =
+    sin(A + B) sin(A − B) give sin((θ_f − θ_t)/2) = (z − δ_t) / (2r sin((θ_f + θ_t)/2)).
+    Where the front arc is short (a deep flat section) θ_f − θ_t would keep only the
+    digits its two nearly equal operands do not share, and j(θ_t) carries the whole flat.
+    """
+    den = 2.0 * wheel.r * jnp.sin(0.5 * (g.theta_f + g.theta_t))
+    return jnp.arcsin(jnp.clip(safe_div(g.z_flat, den), 0.0, 1.0))
 
 
 def shear_stress(sigma, j, soil: Soil) -> jax.Array:
