@@ -19,7 +19,8 @@ and 80 N, 8 slips −0.6…0.8, DP, T and z with 2 % seeded noise, written by th
 Every number must agree to 1e-12 relative (text between numbers exactly), except the
 wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
 cancellation (−5e-10 1/Pa from terms of ~1e-4 1/Pa): it is held to 1e-16 1/Pa absolute,
-1e-12 of the scale of its terms. XLA may fuse a refactored expression differently, which
+1e-12 of the scale of its terms, and the constraint margins (dimensionless, zero on an
+active constraint) to 1e-12 absolute. XLA may fuse a refactored expression differently, which
 moves results at the 1e-16 level.
 
 A least-squares fit is determined to 1e-12 only in its cost: at a minimum the cost is flat,
@@ -52,8 +53,10 @@ VOLATILE_KEYS = {"seconds", "message"}
 #: Fit fields determined to rounding (the cost at a flat minimum); the rest to FIT_RTOL.
 FIT_EXACT_KEYS = {"cost", "chi2_reduced"}
 FIT_RTOL = 1e-7
-#: Fields that are zero up to cancellation, with their absolute tolerance.
-ABS_TOL = {"gradient": 1e-16}
+#: Fields that are zero up to cancellation, with their absolute tolerance. ``margins`` are
+#: dimensionless O(1) fractions (e.g. (h − δ_t)/h) and zero on an active constraint: 3e-6
+#: there is a difference of two O(1) numbers, so its rounding is 1e-12 absolute, not relative.
+ABS_TOL = {"gradient": 1e-16, "margins": 1e-12}
 #: Fields holding a file path: only the file name is compared (the clone lives anywhere).
 PATH_KEYS = {"data"}
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
