@@ -50,8 +50,16 @@ def test_same_lanes_have_values_and_flags(diffs):
     _, out = diffs
     v32, v64 = out[np.float32].validity, out[np.float64].validity
     np.testing.assert_array_equal(np.isnan(out[np.float32].z), np.isnan(out[np.float64].z))
-    np.testing.assert_array_equal(v32.valid, v64.valid)
     np.testing.assert_array_equal(v32.bottomed_out, v64.bottomed_out)
+    # η = DP (1 − s) r / T is 0/0 where the torque vanishes (s = 0 on heavy clay: T = ±1e-17
+    # N·m in float64), and its eta_exceeds_one flag follows the sign of T's rounding in
+    # either dtype: a known defect of η there (docs/model.md, "float32"), so the valid flags
+    # are compared where T resolves, the floor the η comparison uses.
+    T64 = np.abs(out[np.float64].T)
+    r = np.asarray(jw.paper_case()[1][0].D) / 2
+    resolved = ~(T64 < 1e-3 * float(jw.paper_case()[2].W) * r)
+    np.testing.assert_array_equal(v32.valid[resolved], v64.valid[resolved])
+    assert (~resolved).sum() <= 6  # only the s = 0 lanes of the clays
     assert v64.valid.sum() > 50  # the comparison below is not vacuous
 
 
