@@ -1,10 +1,12 @@
 """Wheel forces and torque from the stress field (eqs 13–17, 19) and the flexing
 resistance R_w (eq 16, Wong's form).
 
-Each contact section is integrated with its own fixed Gauss–Legendre rule
-(:mod:`jaxwheel._quadrature`); the front arc is split at θ_m, where σ has a kink, so
-each integrand is smooth on its interval. With docs/model.md's readings (front integrals
-over [θ_t, θ_f]):
+Each quadrature row of :func:`jaxwheel._rows.quadrature_rows` (the contact sections, the
+front arc split at θ_m where σ has a kink, every section cut at the zeros of j where τ
+has one) is integrated with its own fixed Gauss–Legendre rule
+(:mod:`jaxwheel._quadrature`), so each integrand is smooth on its interval; the 3-D
+wheel (:mod:`jaxwheel._lateral`) integrates the same rows with its own shear stresses.
+With docs/model.md's readings (front integrals over [θ_t, θ_f]):
 
     F_z = rb∫_front (τ sinθ + σ cosθ) + σ_t b l_t + rb∫_rear (τ sinθ + σ cosθ)     (eq 13)
     H   = rb∫_front τ cosθ + (r−δ_t) b ∫_flat τ/cos²θ + rb∫_rear (τ cosθ − σ sinθ)  (eq 14)
@@ -30,16 +32,14 @@ from ._numerics import safe_div
 from ._options import ModelOptions
 from ._pytree import pytree_dataclass
 from ._quadrature import section_nodes
+from ._rows import quadrature_rows, shear_rates
 from ._soil import Soil
 from ._stress import (
     FLAT,
     FRONT_BEFORE_PEAK,
     FRONT_BEYOND_PEAK,
     REAR_ARC,
-    SINGULAR_END,
     ContactGeometry,
-    contact_sections,
-    front_shear_reversal,
     section_stress,
     shear_stress,
     sigma_flat,
@@ -79,56 +79,80 @@ class SectionForces:
         return self.T_front + self.T_flat + self.T_rear
 
 
-def _arc_pieces(g, options):
-    """Limits (lo, hi) and clustering of the four arc rows of :func:`_arc_integrals`.
+def _row_nodes(g, wheel, options, rates):
+    """Nodes and weights of every quadrature row (:func:`quadrature_rows`), grouped by
+    section code: {code: (θ, w)}, the rows of that code concatenated (1-D arrays)."""
+    groups: dict[int, list] = {}
+    for code, lo, hi, end, order in quadrature_rows(g, wheel, rates, options.quad_order):
+        groups.setdefault(code, []).append(section_nodes(lo, hi, order, end))
+    return {
+        c: (jnp.concatenate([p[0] for p in ps]), jnp.concatenate([p[1] for p in ps]))
+        for c, ps in groups.items()
+    }
 
-    The sections of :func:`contact_sections`, with the front arc cut once more: at the
-    zero θ_j of the shear displacement (:func:`front_shear_reversal`; braking only),
-    where τ has a second-derivative jump and, for k ≪ rθ_f, a near-step, so that each
-    row's integrand is smooth and Gauss–Legendre converges spectrally on it. Without a
-    reversal the cut falls at the middle of [θ_m', θ_f] (a composite rule, never less
-    exact). Rows: 0 = [p₂, θ_f] (σ_f, nodes clustered at θ_f), 1 = [θ_t, p₁] (σ_r),
-    2 = rear arc (σ_r, clustered at θ_r), 3 = [p₁, p₂] (σ_f when it lies beyond θ_m',
-    else σ_r), with p₁ = min(θ_m', θ_j'), p₂ = max(θ_m', θ_j').
+
+def seed_shear(on_flat, theta, sigma, j, soil):
+    """The seed model's shear stress at the nodes: (τ,) (eq 10)."""
+    return (shear_stress(sigma, j, soil),)
+
+
+def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
+    """The stress integrals over the quadrature rows, cut at the zeros of j(θ) of rates
+    (α, β) (:mod:`jaxwheel._rows`), each row with its own ``quad_order``-point rule.
+
+    ``shear(on_flat, θ, σ, j, soil)`` gives the shear stresses at the nodes of the arcs
+    (``on_flat`` False) or of the flat: (τ,) for the seed model, (τ_x, τ_y) for the 3-D
+    wheel, whose τ_y adds the lateral integrals. σ and j (eq 11 on the arcs, 12 on the
+    flat) come from :func:`section_stress`, once per section code; τ and the sums are one
+    batch over all arc rows (keeps the traced graph small). Returns, for the front and
+    the rear arc, ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ; on the flat ∫τ/cos²θ and
+    ∫σ_t tanθ/cos²θ, and σ_t; with τ_y also ∫τ_y, ∫τ_y sinθ (both arcs) and
+    ∫τ_y/cos²θ, ∫τ_y tanθ/cos²θ (flat).
     """
-    limits = {code: (lo, hi) for code, lo, hi in contact_sections(g)}
-    tm, tf = limits[FRONT_BEYOND_PEAK]
-    theta_j, reverses = front_shear_reversal(g, options)
-    cut = jnp.where(reverses, theta_j, 0.5 * (tm + tf))
-    p1, p2 = jnp.minimum(tm, cut), jnp.maximum(tm, cut)
-    rows = (
-        (p2, tf, SINGULAR_END[FRONT_BEYOND_PEAK]),
-        (limits[FRONT_BEFORE_PEAK][0], p1, SINGULAR_END[FRONT_BEFORE_PEAK]),
-        (*limits[REAR_ARC], SINGULAR_END[REAR_ARC]),
-        (p1, p2, None),
-    )
-    return rows, cut >= tm
-
-
-def _arc_integrals(g, soil, wheel, options):
-    """Per-row integrals over the four arc rows of :func:`_arc_pieces`, as one (4, q) batch.
-
-    One batch instead of four calls keeps the traced graph (and compile time) small;
-    each stress law is evaluated only on its own rows (row 3 takes the law of the side
-    of θ_m' it lies on). Returns ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ, each of
-    shape (4,); rows 0, 1, 3 are the front arc, row 2 the rear arc.
-    """
-    rows, middle_beyond_peak = _arc_pieces(g, options)
-    pieces = [section_nodes(lo, hi, options.quad_order, end) for lo, hi, end in rows]
-    theta = jnp.stack([p[0] for p in pieces])
-    w = jnp.stack([p[1] for p in pieces])
-    sig_f, j_f = section_stress(FRONT_BEYOND_PEAK, theta[0::3], g, soil, wheel, options)  # rows 0, 3
-    sig_r, j_r = section_stress(FRONT_BEFORE_PEAK, theta[1:], g, soil, wheel, options)  # rows 1, 2, 3
-    sig_mid = jnp.where(middle_beyond_peak, sig_f[1], sig_r[2])
-    sigma = jnp.stack([sig_f[0], sig_r[0], sig_r[1], sig_mid])
-    j = jnp.stack([j_f[0], j_r[0], j_r[1], j_f[1]])  # eq 11 on every arc row
-    tau = shear_stress(sigma, j, soil)
+    nodes = _row_nodes(g, wheel, options, rates)
+    arc_codes = (REAR_ARC, FRONT_BEFORE_PEAK, FRONT_BEYOND_PEAK)
+    theta = jnp.concatenate([nodes[c][0] for c in arc_codes])
+    w = jnp.concatenate([nodes[c][1] for c in arc_codes])
+    stress = [section_stress(c, nodes[c][0], g, soil, wheel, options) for c in arc_codes]
+    sigma = jnp.concatenate([sj[0] for sj in stress])
+    taus = shear(False, theta, sigma, jnp.concatenate([sj[1] for sj in stress]), soil)
     s, c = jnp.sin(theta), jnp.cos(theta)
-    return (
-        jnp.sum(w * (tau * s + sigma * c), axis=1),
-        jnp.sum(w * tau * c, axis=1),
-        jnp.sum(w * sigma * s, axis=1),
-        jnp.sum(w * tau, axis=1),
+    n_rear = nodes[REAR_ARC][0].shape[0]  # rear nodes first, then the front arc's
+    out = {}
+    for key, f in (("fz", taus[0] * s + sigma * c), ("hx", taus[0] * c), ("sx", sigma * s), ("ts", taus[0])):
+        wf = w * f
+        out[key + "_rear"], out[key + "_front"] = jnp.sum(wf[:n_rear]), jnp.sum(wf[n_rear:])
+    # Flat section: x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
+    theta_t, w_t = nodes[FLAT]
+    sig_t = sigma_flat(g, soil, wheel)  # a scalar keeps the flat moment exact
+    _, j_t = section_stress(FLAT, theta_t, g, soil, wheel, options)
+    taus_t = shear(True, theta_t, jnp.broadcast_to(sig_t, theta_t.shape), j_t, soil)
+    sec2 = w_t / jnp.cos(theta_t) ** 2
+    tan_t = jnp.tan(theta_t)
+    out.update(flat_shear=jnp.sum(sec2 * taus_t[0]), flat_moment=jnp.sum(sec2 * sig_t * tan_t), sig_t=sig_t)
+    if len(taus) > 1:  # lateral shear (3-D wheel)
+        out.update(fy=jnp.sum(w * taus[1]), mz=jnp.sum(w * taus[1] * s))
+        out.update(flat_fy=jnp.sum(sec2 * taus_t[1]), flat_mz=jnp.sum(sec2 * taus_t[1] * tan_t))
+    return out
+
+
+def assemble_sections(sums: dict, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> SectionForces:
+    """F_z, H, T by section and R_c (eqs 13–15, 19) from :func:`contact_integrals`."""
+    r, b = wheel.r, wheel.b
+    lever_flat = r - g.delta_t
+    lever_shear = r if options.torque == "tread" else lever_flat
+    flat_shear = sums["flat_shear"]
+    return SectionForces(
+        Fz_front=r * b * sums["fz_front"],
+        Fz_flat=sums["sig_t"] * b * g.l_t,
+        Fz_rear=r * b * sums["fz_rear"],
+        H_front=r * b * sums["hx_front"],
+        H_flat=lever_flat * b * flat_shear,
+        H_rear=r * b * (sums["hx_rear"] - sums["sx_rear"]),
+        T_front=r * r * b * sums["ts_front"],
+        T_flat=lever_shear * lever_flat * b * flat_shear + lever_flat**2 * b * sums["flat_moment"],
+        T_rear=r * r * b * sums["ts_rear"],
+        R_c=r * b * sums["sx_front"],
     )
 
 
@@ -138,38 +162,9 @@ def vertical_force(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelO
 
 
 def section_forces(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions) -> SectionForces:
-    """All stress integrals of eqs 13–15 and 19, by section."""
-    r, b = wheel.r, wheel.b
-    # Front arc: σ_f beyond the peak, σ_r between θ_t and the peak (Table 1, θ_m > θ_t);
-    # rear arc θ_r … −θ_t (zero length when λz ≤ δ_t).
-    fz, hx, sx, ts = _arc_integrals(g, soil, wheel, options)
-    fp = (fz[0] + fz[3], hx[0] + hx[3], sx[0] + sx[3], ts[0] + ts[3])
-    fr = (fz[1], hx[1], sx[1], ts[1])
-    rr = (fz[2], hx[2], sx[2], ts[2])
-
-    # Flat section: x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ.
-    theta, w = section_nodes(-g.theta_t, g.theta_t, options.quad_order)
-    sig_t = sigma_flat(g, soil, wheel)  # uniform: a scalar keeps the flat moment exact
-    _, j_t = section_stress(FLAT, theta, g, soil, wheel, options)
-    tau_t = shear_stress(sig_t, j_t, soil)
-    sec2 = 1.0 / jnp.cos(theta) ** 2
-    flat_shear = jnp.sum(w * tau_t * sec2)
-    flat_moment = jnp.sum(w * sig_t * jnp.tan(theta) * sec2)  # zero by symmetry; kept as printed
-    lever_flat = r - g.delta_t
-    lever_shear = r if options.torque == "tread" else lever_flat
-
-    return SectionForces(
-        Fz_front=r * b * (fp[0] + fr[0]),
-        Fz_flat=sig_t * b * g.l_t,
-        Fz_rear=r * b * rr[0],
-        H_front=r * b * (fp[1] + fr[1]),
-        H_flat=lever_flat * b * flat_shear,
-        H_rear=r * b * (rr[1] - rr[2]),
-        T_front=r * r * b * (fp[3] + fr[3]),
-        T_flat=lever_shear * lever_flat * b * flat_shear + lever_flat**2 * b * flat_moment,
-        T_rear=r * r * b * rr[3],
-        R_c=r * b * (fp[2] + fr[2]),
-    )
+    """All stress integrals of eqs 13–15 and 19, by section (the seed model's j, eq 11–12)."""
+    sums = contact_integrals(g, soil, wheel, options, shear_rates(g.slip, options))
+    return assemble_sections(sums, g, wheel, options)
 
 
 def flexing_resistance(wheel: Wheel, theta_t: jax.Array, delta_t: jax.Array) -> jax.Array:

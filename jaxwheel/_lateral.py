@@ -37,23 +37,13 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._forces import SectionForces
+from ._forces import SectionForces, assemble_sections, contact_integrals
 from ._grousers import shear_radius
 from ._numerics import shear_mobilisation
 from ._options import ModelOptions
 from ._pytree import pytree_dataclass
-from ._quadrature import section_nodes
 from ._soil import Soil
-from ._stress import (
-    FLAT,
-    FRONT_BEFORE_PEAK,
-    FRONT_BEYOND_PEAK,
-    REAR_ARC,
-    SINGULAR_END,
-    ContactGeometry,
-    contact_sections,
-    section_stress,
-)
+from ._stress import ContactGeometry
 from ._wheel import Wheel
 
 
@@ -119,55 +109,22 @@ def lateral_forces(
 ) -> LateralForces:
     """Section forces (τ_x) and the lateral shear force and moment at slip angle β [rad].
 
-    Reuses the section table (:func:`contact_sections`) and the normal stress of
-    :func:`section_stress`; only the shear displacement and stress are the 3-D model's.
+    The seed model's integration (:func:`jaxwheel._forces.contact_integrals`: the same
+    quadrature rows, cut at the zeros of j_x, and the same normal stress) with the 3-D
+    model's shear stresses; τ_y adds the F_y and M_z integrals. At β = 0, j_x and the
+    rows are the seed model's, so the forces are too.
     """
     r, b = wheel.r, wheel.b
     kin = slip_kinematics(g.slip, beta, options)
-    sums = {}
-    for code, lo, hi in contact_sections(g):
-        theta, w = section_nodes(lo, hi, options.quad_order, SINGULAR_END[code])
-        sigma, _ = section_stress(code, theta, g, soil, wheel, options)
-        disp = displacement_flat if code == FLAT else displacement_arc
-        tau_x, tau_y = shear_stresses(sigma, *disp(theta, g, wheel, kin), soil, options)
-        s, c = jnp.sin(theta), jnp.cos(theta)
-        if code == FLAT:
-            sec2 = 1.0 / c**2
-            sums[code] = dict(
-                hx=jnp.sum(w * tau_x * sec2),
-                mom=jnp.sum(w * sigma * jnp.tan(theta) * sec2),
-                fy=jnp.sum(w * tau_y * sec2),
-                mz=jnp.sum(w * tau_y * jnp.tan(theta) * sec2),
-                sig=sigma,
-            )
-        else:
-            sums[code] = dict(
-                fz=jnp.sum(w * (tau_x * s + sigma * c)),
-                hx=jnp.sum(w * tau_x * c),
-                sx=jnp.sum(w * sigma * s),
-                ts=jnp.sum(w * tau_x),
-                fy=jnp.sum(w * tau_y),
-                mz=jnp.sum(w * tau_y * s),
-            )
-    fb, fa, rr, fl = (sums[k] for k in (FRONT_BEYOND_PEAK, FRONT_BEFORE_PEAK, REAR_ARC, FLAT))
+
+    def shear(on_flat, theta, sigma, _j_seed, soil):
+        disp = displacement_flat if on_flat else displacement_arc
+        return shear_stresses(sigma, *disp(theta, g, wheel, kin), soil, options)
+
+    sums = contact_integrals(g, soil, wheel, options, kin[:2], shear)
     lever_flat = r - g.delta_t
-    lever_shear = r if options.torque == "tread" else lever_flat
-    sig_t = jnp.reshape(fl["sig"], (-1,))[0]  # uniform on the flat section
-    sections = SectionForces(
-        Fz_front=r * b * (fb["fz"] + fa["fz"]),
-        Fz_flat=sig_t * b * g.l_t,
-        Fz_rear=r * b * rr["fz"],
-        H_front=r * b * (fb["hx"] + fa["hx"]),
-        H_flat=lever_flat * b * fl["hx"],
-        H_rear=r * b * (rr["hx"] - rr["sx"]),
-        T_front=r * r * b * (fb["ts"] + fa["ts"]),
-        T_flat=lever_shear * lever_flat * b * fl["hx"] + lever_flat**2 * b * fl["mom"],
-        T_rear=r * r * b * rr["ts"],
-        R_c=r * b * (fb["sx"] + fa["sx"]),
-    )
-    arcs = (fb, fa, rr)
     return LateralForces(
-        sections=sections,
-        Fy_shear=r * b * sum(p["fy"] for p in arcs) + lever_flat * b * fl["fy"],
-        Mz_shear=r * r * b * sum(p["mz"] for p in arcs) + lever_flat**2 * b * fl["mz"],
+        sections=assemble_sections(sums, g, wheel, options),
+        Fy_shear=r * b * sums["fy"] + lever_flat * b * sums["flat_fy"],
+        Mz_shear=r * r * b * sums["mz"] + lever_flat**2 * b * sums["flat_mz"],
     )

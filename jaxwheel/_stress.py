@@ -186,39 +186,6 @@ def contact_sections(g: ContactGeometry) -> tuple[tuple[int, jax.Array, jax.Arra
     )
 
 
-def front_shear_reversal(g: ContactGeometry, options: ModelOptions) -> tuple[jax.Array, jax.Array]:
-    """Angle θ_j ∈ (θ_t, θ_f) where j (eq 11) changes sign on the front arc, and a flag.
-
-    j = r[α(θ_f − θ) − β(sin θ_f − sin θ)] with (α, β) = (1, 1 − s) (eq 11), or
-    (1 + s, 1) (``braking="kinematic"``, s < 0). For s ≥ 0 (β ≤ α) j > 0 on the whole
-    front arc. Braking, j/r is concave in θ on θ > 0 and vanishes at θ_f, so it changes
-    sign inside the arc exactly when it is positive next to θ_f (α > β cos θ_f) and
-    negative at θ_t; then there is one such zero, on its rising branch, which Newton
-    from θ_t approaches monotonically. τ has a second-derivative jump there (and, for
-    k ≪ r θ_f, a near-step), so the arc quadrature is split at θ_j. Where there is no
-    reversal, θ_j is θ_f and the flag False.
-    """
-    s = g.slip
-    if options.braking == "kinematic":
-        alpha, beta = jnp.where(s < 0, 1.0 + s, 1.0), jnp.where(s < 0, 1.0, 1.0 - s)
-    else:
-        alpha, beta = jnp.ones_like(s), 1.0 - s
-    tf, tt = g.theta_f, g.theta_t
-
-    def f(th):  # j / r, with sin θ_f − sin θ free of cancellation
-        return alpha * (tf - th) - beta * 2.0 * jnp.cos(0.5 * (tf + th)) * jnp.sin(0.5 * (tf - th))
-
-    reverses = (s < 0) & (alpha > beta * jnp.cos(tf)) & (f(tt) < 0) & (tf > tt)
-
-    def step(_, th):
-        slope = beta * jnp.cos(th) - alpha
-        ok = slope > 0
-        return jnp.clip(th - jnp.where(ok, f(th) / jnp.where(ok, slope, 1.0), 0.0), tt, tf)
-
-    theta_j = jax.lax.fori_loop(0, 8, step, tt)
-    return jnp.where(reverses, theta_j, tf), reverses
-
-
 def section_stress(
     code: int, theta: jax.Array, g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions
 ) -> tuple[jax.Array, jax.Array]:

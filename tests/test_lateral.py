@@ -163,14 +163,48 @@ def test_forces_match_adaptive_quadrature(lateral, rigid, s, beta_deg, braking):
 # The solve: seed model at β = 0, symmetry, gradients, flags.
 
 
+def _j_changes_sign_inside_a_section(out, k, soil, wheel, braking) -> bool:
+    """Does j (eqs 11, 12) change sign inside the rear arc, the flat or the front arc of
+    lane k (sampled; docs/model.md's formulas, not the library's)?"""
+    r, s = float(wheel.D) / 2, float(SLIPS_B0[k])
+    tf, tt, dt, z = (
+        float(np.asarray(x)[k]) for x in (out.theta_f, out.static.theta_t, out.static.delta_t, out.z)
+    )
+    tr = -2 * math.asin(math.sqrt(min(float(soil.lam) * z / (2 * r), 1.0)))
+    a, c = (1 + s, 1.0) if (s < 0 and braking == "kinematic") else (1.0, 1 - s)
+
+    def j_arc(th):
+        return r * (a * (tf - th) - c * (np.sin(tf) - np.sin(th)))
+
+    sections = [j_arc(np.linspace(tt, tf, 4001)[:-1]), j_arc(np.linspace(tr, -tt, 4001)[1:])]
+    th = np.linspace(-tt, tt, 4001)
+    sections.append(j_arc(tt) + s * (r * math.sin(tt) - (r - dt) * np.tan(th)))
+    return any(j.size and j.min() < 0 < j.max() for j in sections)
+
+
+SLIPS_B0 = np.array([-0.8, -0.5, -0.1, 0.0, 0.3, 0.9])
+
+
 def test_beta_zero_is_the_seed_model():
-    slips = np.array([-0.8, -0.2, 0.0, 0.3, 0.9])
-    for wheel in (FLEX, RIGID):
+    """At β = 0 the 3-D path is the seed model to 1e-12, also braking where j changes sign
+    inside a section (the same quadrature rows, cut at its zeros): a rigid wheel under a
+    heavy load and a deep flexible wheel on LETE sand (n = 0.79)."""
+    lete = jw.SOILS["lete_sand"].soil()
+    deep = jw.Wheel(D=0.2, b=0.1, P_w=20000.0, h=0.05, k_e=7.0)
+    cases = [
+        (SOIL, FLEX, LOAD),
+        (SOIL, RIGID, LOAD),
+        (lete, RIGID, jw.Load(W=4000.0)),
+        (lete, deep, jw.Load(W=380.0)),
+    ]
+    for soil, wheel, load in cases:
         for braking in ("paper", "kinematic"):
-            ref = jw.sweep(SOIL, wheel, LOAD, slips, jw.ModelOptions(braking=braking))
+            ref = jw.sweep(soil, wheel, load, SLIPS_B0, jw.ModelOptions(braking=braking))
+            if soil is lete:
+                assert any(_j_changes_sign_inside_a_section(ref, k, soil, wheel, braking) for k in range(3))
             for lat in ("ishigami", "isotropic"):
                 opts = jw.ModelOptions(lateral=lat, bulldozing=True, slip_sinkage=True, braking=braking)
-                got = jw.sweep(SOIL, wheel, LOAD, slips, opts, slip_angle=0.0)
+                got = jw.sweep(soil, wheel, load, SLIPS_B0, opts, slip_angle=0.0)
                 for name in ("z", "DP", "H", "R", "T", "Fz"):
                     np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-12, atol=1e-14)
                 np.testing.assert_array_equal(got.Fy, 0.0)

@@ -10,11 +10,11 @@ points in all.
 
 Measured (float64, quad_order = 24): z, DP, T, η agree to ≤ 2e-10 relative (agree.errors:
 relative, with a floor of 1e-3 of the natural scale for values crossing zero) on every lane
-but one group, held to 1e-7 as issue #11 asks. The exception: braking on the deep flexible
-row, where the shear displacement changes sign on the flat section [−θ_t, θ_t] (not split
-by the library; the front arc is): DP and T off by up to 8.7e-6 (wong_dry_sand), 2.6e-6
-(lete_sand), 3.1e-7 (sandy_loam); z and η (NaN when braking) unaffected. That is an
-xfail(strict=True) below, not a loosened tolerance.
+but braking on the deep flexible row, ≤ 9e-9 there (lete_sand, kinematic braking; the other
+five ≤ 3e-12); all held to 1e-7 as issue #11 asks. On that row the shear displacement
+changes sign on the flat section [−θ_t, θ_t] (asserted below); before the quadrature rows
+were cut at that zero (jaxwheel._rows) DP and T were off there by up to 8.7e-6
+(wong_dry_sand), 2.6e-6 (lete_sand), 3.1e-7 (sandy_loam).
 """
 
 from __future__ import annotations
@@ -105,8 +105,8 @@ def _errors(soil_name, kind, opt, rows, cols):
 @pytest.mark.parametrize("kind", ["flexible", "rigid"])
 @pytest.mark.parametrize("soil_name", SOILS)
 def test_scipy_reference_agrees_on_other_soils(soil_name, kind, opt):
-    """Every lane to 1e-7, except braking on the deep flexible row (xfail below): there the
-    shear displacement changes sign on the flat section, which is asserted here."""
+    """Every lane to 1e-7 (braking on the deep flexible row: the next test); that the shear
+    displacement changes sign on the flat section there is asserted here."""
     soil, wheel, W, out, ref = _case(soil_name, kind, opt)
     b = OPTIONS[opt].braking
     assert 0.6 <= float(soil.n) <= 1.3 and float(soil.n) != 1.0
@@ -126,21 +126,15 @@ def test_scipy_reference_agrees_on_other_soils(soil_name, kind, opt):
         agree.check(f"{name} braking, heavy", _errors(soil_name, kind, opt, 1, braking), TOL)
         assert not any(reversal)
     else:
-        assert any(reversal), reversal  # the lanes the xfail below is about
+        assert any(reversal), reversal  # the lanes the next test is about
     assert not any(_flat_shear_reverses(out, 0, k, b) for k in range(SLIPS.size))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="braking on a deep flexible wheel (n != 1): the shear displacement j changes sign on the"
-    " flat section, which the fixed Gauss-Legendre rule does not split (the front arc is split);"
-    " DP and T then differ from adaptive quad by 1e-8..9e-6 (wong_dry_sand 8.7e-6 in T, lete_sand"
-    " 2.6e-6, sandy_loam 3.1e-7)",
-)
 @pytest.mark.parametrize("opt", list(OPTIONS))
 @pytest.mark.parametrize("soil_name", SOILS)
-def test_scipy_reference_braking_flat_reversal(soil_name, opt):
+def test_scipy_reference_braking_shear_reversal(soil_name, opt):
+    """Braking, deep flexible wheel: j changes sign on the flat section; the rows are cut
+    at its zero (once an xfail: up to 8.7e-6 before the cut)."""
     errs = _errors(soil_name, "flexible", opt, 1, SLIPS < 0)
     print(soil_name, opt, {f: f"{e:.1e}" for f, e in errs.items()})
     agree.check(f"scipy ({soil_name}, deep flexible, {opt}) braking", errs, TOL)
