@@ -124,12 +124,15 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
         out[key + "_rear"], out[key + "_front"] = jnp.sum(wf[:n_rear]), jnp.sum(wf[n_rear:])
     # Flat section: x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
     theta_t, w_t = nodes[FLAT]
-    sig_t = sigma_flat(g, soil, wheel)  # a scalar keeps the flat moment exact
+    sig_t = sigma_flat(g, soil, wheel)  # uniform over the flat
     _, j_t = section_stress(FLAT, theta_t, g, soil, wheel, options)
     taus_t = shear(True, theta_t, jnp.broadcast_to(sig_t, theta_t.shape), j_t, soil)
     sec2 = w_t / jnp.cos(theta_t) ** 2
     tan_t = jnp.tan(theta_t)
-    out.update(flat_shear=jnp.sum(sec2 * taus_t[0]), flat_moment=jnp.sum(sec2 * sig_t * tan_t), sig_t=sig_t)
+    # The flat's normal-stress moment about the axle, ∫σ_t tanθ/cos²θ dθ over [−θ_t, θ_t], is
+    # σ_t [tan²θ/2] = 0 exactly (σ_t uniform): taken as 0, not as its Gauss sum, whose
+    # rounding residue ~ε σ_t tan²θ_t was the largest float32 error of T (docs/model.md).
+    out.update(flat_shear=jnp.sum(sec2 * taus_t[0]), flat_moment=jnp.zeros_like(sig_t), sig_t=sig_t)
     if len(taus) > 1:  # lateral shear (3-D wheel)
         out.update(fy=jnp.sum(w * taus[1]), mz=jnp.sum(w * taus[1] * s))
         out.update(flat_fy=jnp.sum(sec2 * taus_t[1]), flat_mz=jnp.sum(sec2 * taus_t[1] * tan_t))
