@@ -1,12 +1,15 @@
 """Dynamic sinkage and traction performance at one slip (Sec 4.1, eqs 13–19).
 
 Step 3 of Sec 4.1: with δ_t, l_t, θ_t fixed by the static solve, the dynamic sinkage
-is the smallest z ∈ [δ_t, r] with F_z(z) = W (the paper's "increase z from z0"). The
-unknown is the rut depth u = z − δ_t = (r − δ_t) x⁴ with x ∈ [0, 1], solved for x by
+is the smallest z ∈ [δ_t, z_max] with F_z(z) = W (the paper's "increase z from z0");
+z_max = r (below the axle, θ_f ≤ 90°) for the seed model and z_max = D (the wheel
+buried to its top, θ_f ≤ 180°) for the 3-D model (``ModelOptions.lateral`` set), whose
+CMU rows at β = 90° sink deeper than r (:func:`sinkage_limit`). The
+unknown is the rut depth u = z − δ_t = (z_max − δ_t) x⁴ with x ∈ [0, 1], solved for x by
 :func:`jaxwheel.first_root` and differentiated implicitly. Solving for u itself
 (not for z or θ_f) keeps the flat-section stress (k_c/L + k_φ) u^n exact when u is far
 below the resolution of z (stiff clays with small n give u ~ 1e-20 m); the x⁴ map makes
-the coarse scan fine near u = 0 and still covers the whole range up to the axle. As a
+the coarse scan fine near u = 0 and still covers the whole range up to z_max. As a
 safety net, a root whose balance |F_z − W| exceeds √ε·W is reported as not found. Then the forces follow
 (eqs 14–17) and the tractive efficiency η = DP (1 − s) r / T (eq 18) for 0 ≤ s ≤ 1.
 """
@@ -94,9 +97,24 @@ class Performance:
         return self.validity.valid
 
 
-def rut_depth(x: jax.Array, wheel: Wheel, static: StaticState) -> jax.Array:
-    """u = (r − δ_t) x⁴ [m]: the solver's variable x ∈ [0, 1] mapped to the rut depth."""
-    return (wheel.r - static.delta_t) * x**4
+def sinkage_limit(wheel: Wheel, options: ModelOptions = DEFAULT_OPTIONS) -> jax.Array:
+    """z_max [m], the deepest sinkage the dynamic solve searches.
+
+    Seed model: r, the axle (θ_f ≤ 90°, the paper's range). 3-D model: D = 2r, the
+    wheel buried to its top (θ_f ≤ 180°): every formula on the path holds for θ_f past
+    90° (docs/model.md, "The 3-D wheel", deep sinkage), and beyond z = D the soil
+    surface lies above the wheel, where no entry angle exists. With λ ≤ 1 (its valid
+    range) λz/r ≤ 2, so θ_r = −acos(1 − λz/r) stays defined up to z_max.
+    """
+    return wheel.r if options.lateral == "none" else 2.0 * wheel.r
+
+
+def rut_depth(
+    x: jax.Array, wheel: Wheel, static: StaticState, options: ModelOptions = DEFAULT_OPTIONS
+) -> jax.Array:
+    """u = (z_max − δ_t) x⁴ [m]: the solver's variable x ∈ [0, 1] mapped to the rut depth
+    (z_max: :func:`sinkage_limit`)."""
+    return (sinkage_limit(wheel, options) - static.delta_t) * x**4
 
 
 def _forces(g, soil, wheel, beta, options):
@@ -115,14 +133,14 @@ def _forces(g, soil, wheel, beta, options):
 def _dynamic_residual(x, args, options):
     # The seed model's residual takes no slip angle (its graph stays the seed's).
     soil, wheel, load, static, slip, *beta = args
-    g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
+    g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
     if options.lateral == "none":
         return section_forces(g, soil, wheel, options).Fz - load.W
     return lateral_forces(g, soil, wheel, beta[0], options).sections.Fz - load.W
 
 
 def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
-    """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (r − δ_t) x⁴), found flag."""
+    """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (z_max − δ_t) x⁴), found flag."""
     dtype = jnp.result_type(wheel.D)
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
     zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
@@ -198,7 +216,7 @@ def solve_dynamic(
     beta = jnp.asarray(slip_angle, dtype)
     soil = dynamic_soil(soil, slip, options)
     x, found = _solve_rut_variable(soil, wheel, load, static, slip, beta, options)
-    g = contact_geometry(rut_depth(x, wheel, static), soil, wheel, static, slip)
+    g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
     sec, Fy, Mz = _forces(g, soil, wheel, beta, options)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
     found = found & (jnp.abs(sec.Fz - load.W) <= balance_tol)

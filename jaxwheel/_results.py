@@ -44,8 +44,9 @@ _ALL = (
     ),
     Reason(
         "dynamic_not_found",
-        "no dynamic sinkage below the axle",
-        "no dynamic equilibrium with sinkage below the axle (z <= r)",
+        "no dynamic sinkage in range",
+        "no dynamic equilibrium in the sinkage range searched: z <= r (below the axle) for the "
+        "seed model, z <= D (the wheel buried to its top) for the 3-D model (ModelOptions.lateral set)",
     ),
     Reason(
         "bottomed_out", "bottomed out", "bottomed out: deflection delta_t exceeds the deformable height h"

@@ -24,7 +24,8 @@ class Validity:
     Attributes:
         static_feasible: a static equilibrium F_z0 = W exists (Sec 3.1) with the static
             sinkage z0 + δ_t below the axle. If not, every quantity that needs it is NaN.
-        dynamic_found: a dynamic sinkage z ≤ r with F_z = W exists (Sec 4.1 step 3). If
+        dynamic_found: a dynamic sinkage z ≤ z_max with F_z = W exists (Sec 4.1 step 3; z_max =
+            r for the seed model, D for the 3-D model: ``jaxwheel._dynamic.sinkage_limit``). If
             not, the forces are NaN.
         rigid: the wheel is rigid (asked for, or θ_t < 0.5°). Information, not a fault.
         bottomed_out: δ_t > h: the deflection exceeds the deformable height, the wheel

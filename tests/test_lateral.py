@@ -254,3 +254,66 @@ def test_slip_sinkage_raises_sinkage_and_is_off_at_n1_zero():
     assert float(deeper.z[0]) == float(base.z[0]) and float(deeper.z[1]) > float(base.z[1])
     g = jax.grad(lambda s: jw.sinkage_exponent(SOIL3, s))(0.0)
     assert float(g) == 0.0  # smooth through s = 0
+
+
+# ----------------------------------------------------------------------------------
+# Deep sinkage: the 3-D model's dynamic solve reaches past the axle (z ≤ D, θ_f ≤ 180°).
+
+# A rigid wheel under 400 N (static sinkage 40 mm of r = 100 mm) in the paper soil with a
+# strong slip-sinkage law (n_1 = 0.5: n(0.5) ≈ 1.49) sinks past its axle at s = 0.5.
+DEEP_SOIL = SOIL.replace(n_1=0.5, gamma=GAMMA)
+DEEP_LOAD = jw.Load(W=400.0)
+DEEP_OPTS = jw.ModelOptions(lateral="ishigami", bulldozing=True, slip_sinkage=True)
+
+
+@functools.cache
+def _deep_solve():
+    def f(soil, beta, s):
+        st = jw.solve_static(soil, RIGID, DEEP_LOAD, DEEP_OPTS)
+        p = jw.solve_dynamic(soil, RIGID, DEEP_LOAD, st, s, DEEP_OPTS, slip_angle=beta)
+        return jnp.stack([p.z, p.DP, p.Fy, p.Mz, p.T])
+
+    return jax.jit(f), jax.jit(jax.jacrev(f, argnums=(0, 1)))
+
+
+def test_deep_sinkage_past_the_axle_balances_the_load():
+    """z > r solved; F_z = W and F_y by the adaptive-quadrature reference at that z."""
+    s, beta = 0.5, 0.4
+    p = jw.performance(DEEP_SOIL, RIGID, DEEP_LOAD, s, DEEP_OPTS, slip_angle=beta)
+    r = float(RIGID.D) / 2
+    assert bool(p.valid), p.validity.reasons()
+    assert r < float(p.z) < 2 * r and float(p.theta_f) > math.pi / 2
+    eps = 0.01  # n(s) of docs/model.md, written out here
+    n_s = float(DEEP_SOIL.n) + float(DEEP_SOIL.n_1) * (math.hypot(s, eps) - eps)
+    ref = _reference(float(p.z), DEEP_SOIL.replace(n=n_s), RIGID, p.static, s, beta, "ishigami", "paper")
+    W = float(DEEP_LOAD.W)
+    assert abs(ref["Fz"] - W) <= 1e-9 * W, (ref["Fz"], W)
+    assert abs(ref["Fy"] + ref["F_u"] - float(p.Fy)) <= 1e-8 * abs(float(p.Fy))
+    assert abs(ref["H"] - float(p.H)) <= 1e-8 * max(1.0, abs(ref["H"]))
+
+
+def test_deep_sinkage_gradients_match_finite_differences():
+    f, jac = _deep_solve()
+    beta, s = 0.4, 0.5
+    assert float(f(DEEP_SOIL, beta, s)[0]) > float(RIGID.D) / 2
+    j_soil, j_beta = jac(DEEP_SOIL, beta, s)
+    h = 1e-6
+    fd = (np.asarray(f(DEEP_SOIL, beta + h, s)) - np.asarray(f(DEEP_SOIL, beta - h, s))) / (2 * h)
+    np.testing.assert_allclose(np.asarray(j_beta), fd, rtol=2e-5, atol=1e-6 * np.abs(fd).max())
+    for name in ("c", "phi", "k_phi", "n", "n_1", "k", "a_0", "lam"):
+        x = float(getattr(DEEP_SOIL, name))
+        dx = h * max(abs(x), 1e-3)
+        up = np.asarray(f(DEEP_SOIL.replace(**{name: x + dx}), beta, s))
+        dn = np.asarray(f(DEEP_SOIL.replace(**{name: x - dx}), beta, s))
+        fd = (up - dn) / (2 * dx)
+        got = np.asarray(getattr(j_soil, name))
+        assert np.all(np.isfinite(got)), name
+        np.testing.assert_allclose(got, fd, rtol=2e-5, atol=1e-6 * max(np.abs(fd).max(), 1e-12), err_msg=name)
+
+
+def test_seed_model_still_stops_at_the_axle():
+    """The same lane without the 3-D options: no root with z ≤ r, flagged, NaN numbers."""
+    p = jw.performance(DEEP_SOIL, RIGID, DEEP_LOAD, 0.5, jw.ModelOptions(slip_sinkage=True))
+    assert bool(p.validity.static_feasible) and not bool(p.validity.dynamic_found)
+    assert p.validity.codes() == ["dynamic_not_found"] and np.isnan(float(p.z))
+    assert "z <= r" in p.validity.reasons()[0]
