@@ -21,6 +21,8 @@ from ._batched import static_state as static_state
 from ._batched import sweep as sweep
 from ._bekker import bekker_modulus as bekker_modulus
 from ._bulldozing import bulldozing_force as bulldozing_force
+from ._cache import cached_call as cached_call
+from ._cache import enable_compilation_cache as enable_compilation_cache
 from ._dynamic import Performance as Performance
 from ._dynamic import solve_dynamic as solve_dynamic
 from ._forces import SectionForces as SectionForces

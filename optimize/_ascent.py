@@ -22,7 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from jaxwheel._cache import cached_call
+from jaxwheel import cached_call
 
 from ._constraints import admissible, penalty
 from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress, design

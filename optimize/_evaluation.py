@@ -17,8 +17,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from jaxwheel import ModelOptions, Wheel, cast_tree, common_dtype, validate_inputs
-from jaxwheel._cache import cached_call
+from jaxwheel import ModelOptions, Wheel, cached_call, cast_tree, common_dtype, validate_inputs
 
 from ._constraints import admissible
 from ._objectives import ObjectiveEval
