@@ -345,14 +345,7 @@ def fit_3d(
     n_invalid = int((~pred.valid).sum())
     used = tuple(q for q in QUANTITIES_3D if q in data.quantities)
     inf = infer_3d(data, wheel, soil, soil_guess, names, options, used, BOUNDS_3D, FitOptions())
-    notes = list(inf.notes)
-    if n_invalid:
-        codes = sorted({c for r in pred.reasons for c in r})
-        notes.append(
-            f"{n_invalid} of {data.n_rows} rows the model cannot solve at the optimum ({', '.join(codes)})"
-        )
-    if warn and (inf.non_identifiable or any("correlated" in x for x in notes)):
-        warnings.warn("fit_3d: " + "; ".join(notes), IdentifiabilityWarning, stacklevel=2)
+    notes = _notes(inf, pred, n_invalid, data.n_rows, warn)
     return Fit3DResult(
         params={n: float(np.asarray(getattr(soil, n))) for n in names},
         soil=soil,
@@ -375,6 +368,20 @@ def fit_3d(
         gauss_newton_step=inf.gauss_newton_step,
         non_identifiable=inf.non_identifiable,
     )
+
+
+def _notes(inf, pred, n_invalid: int, n_rows: int, warn: bool) -> list[str]:
+    """The fit's plain-language notes: identifiability, then rows the model cannot solve;
+    an :class:`IdentifiabilityWarning` too when ``warn`` and a field is not identified."""
+    notes = list(inf.notes)
+    if n_invalid:
+        codes = sorted({c for r in pred.reasons for c in r})
+        reasons = ", ".join(codes)
+        notes.append(f"{n_invalid} of {n_rows} rows the model cannot solve at the optimum ({reasons})")
+    if warn and (inf.non_identifiable or any("correlated" in x for x in notes)):
+        # stacklevel 3: the caller of fit_3d.
+        warnings.warn("fit_3d: " + "; ".join(notes), IdentifiabilityWarning, stacklevel=3)
+    return notes
 
 
 def _check_args(data, params, options, steps) -> tuple[str, ...]:
