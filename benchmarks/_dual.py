@@ -2,7 +2,7 @@
 
 A :class:`Dual` holds a value v and a tangent d (arrays of one shape) and carries
 f(v + d ε) = f(v) + f'(v) d ε through the NumPy operations the peer's residual uses:
-arithmetic, ``**`` with a constant exponent, the ufuncs sin, cos, tan, arcsin, sqrt, exp,
+arithmetic, ``**`` with a constant exponent, the ufuncs sin, cos, tan, arcsin, arccos, arctan, sqrt, exp,
 expm1, log, power, maximum, minimum (through ``__array_ufunc__``), and ``np.where``,
 ``np.clip``, ``np.sum``, ``np.broadcast_to``, ``np.stack`` (through ``__array_function__``).
 Comparisons and predicates (``>``, ``np.isfinite``) act on the value. One evaluation of
@@ -179,6 +179,8 @@ _UFUNCS = {
     np.cos: _unary(np.cos, lambda v, _: -np.sin(v)),
     np.tan: _unary(np.tan, lambda v, _: 1.0 / np.cos(v) ** 2),
     np.arcsin: _unary(np.arcsin, lambda v, _: 1.0 / np.sqrt(1.0 - v * v)),
+    np.arccos: _unary(np.arccos, lambda v, _: -1.0 / np.sqrt(1.0 - v * v)),
+    np.arctan: _unary(np.arctan, lambda v, _: 1.0 / (1.0 + v * v)),
     np.sqrt: _unary(np.sqrt, lambda _, s: 0.5 / s),
     np.exp: _unary(np.exp, lambda _, e: e),
     np.expm1: _unary(np.expm1, lambda v, _: np.exp(v)),

@@ -4,8 +4,10 @@ The same model as :mod:`benchmarks.scipy_reference` (see its docstring for the
 equations), written the way a careful NumPy user would: every quantity an array over
 points, every contact section integrated with the same fixed Gauss–Legendre rule as
 jaxwheel (nodes of shape (N, Q), clustered by θ = b − (b − a)v² at the ends where
-σ ~ (distance)^n; the front arc cut at θ_m and, under braking, at the zero of the shear
-displacement j), and the same root finders (:mod:`benchmarks._np_root`), in the same
+σ ~ (distance)^n; jaxwheel's row table, ``jaxwheel._rows``: the front arc cut at θ_m and,
+under braking, the front arc, the flat and the rear arc cut at the zeros of the shear
+displacement j, with the same orders per row, and the flat's normal-stress moment as its
+closed form 0), and the same root finders (:mod:`benchmarks._np_root`), in the same
 variables (θ_t for the static solve: 2 × 128-point scans split at the kink l_t = b, then
 ``refine_steps`` Illinois steps; x ∈ [0, 1] with rut depth z − δ_t = (r − δ_t) x⁴ for the
 dynamic one). The dynamic solve is ``Options.solver``: ``"newton"`` (jaxwheel's default:
@@ -163,6 +165,7 @@ class _Patch:
         L = np.minimum(self.l_t, self.b)
         modulus = np.where(self.l_t > 0, _div(soil["k_c"], L) + soil["k_phi"], 0.0)
         self.sigma_t = modulus * _pow(self.z_flat, soil["n"])
+        self.rates = self.shear_rates()
         self.j_t = self.j_arc(self.theta_t[:, None])[:, 0]
 
     def sigma_f(self, th):
@@ -194,59 +197,110 @@ class _Patch:
         mob = np.where(pos, -np.expm1(-np.where(pos, j, 0.0) / k), np.expm1(np.where(pos, 0.0, j) / k))
         return (self.soil["c"][:, None] + sigma * self.tan_phi) * mob
 
-    def front_shear_reversal(self):
-        """θ_j ∈ (θ_t, θ_f) where j (eq 11) changes sign on the front arc, and a flag.
-
-        j/r = α(θ_f − θ) − β(sin θ_f − sin θ), (α, β) = (1, 1 − s) or (1 + s, 1) (kinematic
-        braking). Braking, it reverses inside the arc when α > β cos θ_f and j(θ_t) < 0;
-        8 Newton steps from θ_t find the zero (jaxwheel ``front_shear_reversal``). θ_f and
-        False where there is none."""
-        s, tf, tt = self.slip, self.theta_f, self.theta_t
+    def shear_rates(self):
+        """(α, β) of j/r = α(θ_f − θ) − β(sin θ_f − sin θ) (eq 11): (1, 1 − s), or (1 + s, 1)
+        for s < 0 under ``braking="kinematic"`` (jaxwheel ``shear_rates``)."""
+        s = self.slip
         if self.options.braking == "kinematic":
-            alpha, beta = np.where(s < 0, 1.0 + s, 1.0), np.where(s < 0, 1.0, 1.0 - s)
-        else:
-            alpha, beta = np.ones_like(s), 1.0 - s
+            return np.where(s < 0, 1.0 + s, 1.0), np.where(s < 0, 1.0, 1.0 - s)
+        return np.ones_like(s), 1.0 - s
 
-        def f(th):  # j / r, with sin θ_f − sin θ free of cancellation
-            return alpha * (tf - th) - beta * 2.0 * np.cos(0.5 * (tf + th)) * np.sin(0.5 * (tf - th))
+    def _j_over_r(self, th):
+        """j_arc / r (eq 11) at angles th (N,), sin θ_f − sin θ free of cancellation."""
+        alpha, beta = self.rates
+        tf = self.theta_f
+        return alpha * (tf - th) - beta * 2.0 * np.cos(0.5 * (tf + th)) * np.sin(0.5 * (tf - th))
 
-        reverses = (s < 0) & (alpha > beta * np.cos(tf)) & (f(tt) < 0) & (tf > tt)
-        th = tt
+    def _newton(self, start, lo, hi, sign):
+        """8 Newton steps on j/r from ``start``, clipped to [lo, hi], none where the slope
+        has not the branch's ``sign`` (jaxwheel ``_rows._newton``)."""
+        alpha, beta = self.rates
+        th = start
         for _ in range(8):
             slope = beta * np.cos(th) - alpha
-            ok = slope > 0
-            th = np.clip(th - np.where(ok, f(th) / np.where(ok, slope, 1.0), 0.0), tt, tf)
-        return np.where(reverses, th, tf), reverses
+            ok = sign * slope > 0
+            th = np.clip(th - np.where(ok, self._j_over_r(th) / np.where(ok, slope, 1.0), 0.0), lo, hi)
+        return th
 
-    def rows(self):
-        """(lower, upper, σ law, end where σ → 0) of the four arc rows (jaxwheel ``_arc_pieces``).
+    def front_shear_reversal(self):
+        """θ_j ∈ (θ_t, θ_f) where j (eq 11) changes sign on the front arc, and a flag
+        (jaxwheel ``front_shear_reversal``): braking (β > α) when α > β cos θ_f and
+        j(θ_t) < 0, by Newton from θ_t; θ_f and False where there is none."""
+        alpha, beta = self.rates
+        tf, tt = self.theta_f, self.theta_t
+        reverses = (beta > alpha) & (alpha > beta * np.cos(tf)) & (self._j_over_r(tt) < 0) & (tf > tt)
+        return np.where(reverses, self._newton(tt, tt, tf, 1.0), tf), reverses
 
-        0 = [p₂, θ_f] (σ_f), 1 = [θ_t, p₁] (σ_r), 2 = rear arc (σ_r), 3 = [p₁, p₂] (σ_f beyond
-        θ_m', else σ_r), p₁ = min(θ_m', cut), p₂ = max(θ_m', cut): the front arc cut at θ_m'
-        and at the zero θ_j of j under braking (else at the middle of [θ_m', θ_f])."""
-        tm = np.clip(self.theta_m, self.theta_t, self.theta_f)
-        rear_lo = np.minimum(self.theta_r, -self.theta_t)  # zero length when no rear arc
+    def rear_shear_reversals(self, lo, hi):
+        """Cuts q₁ ≤ q₂ of the rear arc [lo, hi] = [θ_r', −θ_t] at the zeros of j (eq 11)
+        (jaxwheel ``rear_shear_reversals``): j/r is convex on θ < 0 with its minimum at
+        −acos(α/β), one zero at most on each side of it; a missing zero is −θ_t."""
+        alpha, beta = self.rates
+        brakes = beta > alpha
+        ratio = np.where(brakes, alpha / np.where(brakes, beta, 1.0), 0.0)
+        t_min = np.clip(-np.arccos(ratio), lo, hi)
+        f_min = self._j_over_r(t_min)
+        falls = brakes & (self._j_over_r(lo) > 0) & (f_min < 0)
+        rises = brakes & (self._j_over_r(hi) > 0) & (f_min < 0)
+        z_fall = self._newton(lo, lo, t_min, -1.0)
+        z_rise = self._newton(hi, t_min, hi, 1.0)
+        q1 = np.where(falls, z_fall, np.where(rises, z_rise, hi))
+        q2 = np.where(falls & rises, z_rise, hi)
+        return q1, q2
+
+    def flat_shear_reversal(self):
+        """θ₀ ∈ [−θ_t, θ_t] where j (eq 12) changes sign on the flat, in closed form
+        (jaxwheel ``flat_shear_reversal``): j = j_t + m (r sin θ_t − (r − δ_t) tan θ),
+        m = α − β, vanishes at atan((j_t + m r sin θ_t)/(m (r − δ_t))); θ_t where not."""
+        alpha, beta = self.rates
+        r, tt = self.r, self.theta_t
+        m = alpha - beta
+        j_t = r * self._j_over_r(tt)
+        lever = r - self.delta_t
+        reverses = (m < 0) & (j_t > 0) & (j_t + m * (r * np.sin(tt) + lever * np.tan(tt)) < 0)
+        theta_0 = np.arctan((j_t + m * r * np.sin(tt)) / np.where(reverses, m * lever, 1.0))
+        return np.where(reverses, np.clip(theta_0, -tt, tt), tt)
+
+    def arc_rows(self, order):
+        """(θ_lo, θ_hi, σ law, clustered end, Gauss–Legendre order) of the seven arc rows,
+        in θ order (jaxwheel ``quadrature_rows``): rear [θ_r', q₁] (clustered at θ_r'),
+        [q₁, q₂], [q₂, −θ_t]; front [θ_t, c₁], [c₁, θ_m'] (σ_r), [θ_m', c₂], [c₂, θ_f]
+        (σ_f, clustered at θ_f), c₁ = min(cut, θ_m'), c₂ = max(cut, θ_m'), the cut at the
+        front zero θ_j of j, else at the middle of [θ_m', θ_f]. The rows only a reversal
+        opens take max(4, order // 3) points (jaxwheel ``reversal_order``)."""
+        tt, tf = self.theta_t, self.theta_f
+        tm = np.clip(self.theta_m, tt, tf)
+        rear_lo, rear_hi = np.minimum(self.theta_r, -tt), -tt  # zero length when no rear arc
+        q1, q2 = self.rear_shear_reversals(rear_lo, rear_hi)
         theta_j, reverses = self.front_shear_reversal()
-        cut = np.where(reverses, theta_j, 0.5 * (tm + self.theta_f))
-        p1, p2 = np.minimum(tm, cut), np.maximum(tm, cut)
-        beyond = (cut >= tm)[:, None]
-
-        def middle(th):
-            return np.where(beyond, self.sigma_f(th), self.sigma_r(th))
-
+        cut = np.where(reverses, theta_j, 0.5 * (tm + tf))
+        c1, c2 = np.minimum(cut, tm), np.maximum(cut, tm)
+        low = max(4, order // 3)
         return [
-            (p2, self.theta_f, self.sigma_f, "b"),
-            (self.theta_t, p1, self.sigma_r, None),
-            (rear_lo, -self.theta_t, self.sigma_r, "a"),
-            (p1, p2, middle, None),
+            (rear_lo, q1, self.sigma_r, "a", order),
+            (q1, q2, self.sigma_r, None, low),
+            (q2, rear_hi, self.sigma_r, None, low),
+            (tt, c1, self.sigma_r, None, order),
+            (c1, tm, self.sigma_r, None, low),
+            (tm, c2, self.sigma_f, None, order),
+            (c2, tf, self.sigma_f, "b", order),
         ]
+
+    def flat_rows(self, order):
+        """(θ_lo, θ_hi) of the two flat rows [−θ_t, θ₀], [θ₀, θ_t], ``order`` points each."""
+        theta_0 = self.flat_shear_reversal()
+        return [(-self.theta_t, theta_0), (theta_0, self.theta_t)]
+
+
+#: Arc rows of :meth:`_Patch.arc_rows` on the rear arc (the rest are the front arc's).
+N_REAR_ROWS = 3
 
 
 def _vertical(p: _Patch, order: int):
     """F_z [N] (eq 13) of the patch at quadrature order ``order``."""
     total = p.sigma_t * p.b * p.l_t
-    for a, b, sig, end in p.rows():
-        th, w = _nodes(a, b, order, end)
+    for a, b, sig, end, q in p.arc_rows(order):
+        th, w = _nodes(a, b, q, end)
         s = sig(th)
         total = total + p.r * p.b * np.sum(w * (p.tau(s, p.j_arc(th)) * np.sin(th) + s * np.cos(th)), axis=1)
     return total
@@ -287,30 +341,30 @@ def _points(soil, wheel, W, static, slip, options: Options) -> dict:
     theta_f = p.theta_f
     r, b = p.r, p.b
     acc = []
-    for a, bb, sig, end in p.rows():
-        th, w = _nodes(a, bb, order, end)
+    for a, bb, sig, end, q in p.arc_rows(order):
+        th, w = _nodes(a, bb, q, end)
         s = sig(th)
         tau = p.tau(s, p.j_arc(th))
         sn, cs = np.sin(th), np.cos(th)
         acc.append([np.sum(w * f, axis=1) for f in (tau * sn + s * cs, tau * cs, s * sn, tau)])
-    # Rows 0 and 3 are the front arc beyond the first cut, row 1 before it, row 2 the rear.
-    fp = [a + m for a, m in zip(acc[0], acc[3], strict=True)]
-    fr, rr = acc[1], acc[2]
-    th, w = _nodes(-p.theta_t, p.theta_t, order)
-    sec2 = 1 / np.cos(th) ** 2
-    flat_shear = np.sum(w * p.tau(p.sigma_t[:, None], p.j_flat(th)) * sec2, axis=1)
-    flat_moment = np.sum(w * p.sigma_t[:, None] * np.tan(th) * sec2, axis=1)
+    # Sums over the rear rows and over the front ones: ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ.
+    rr = [sum(row[i] for row in acc[:N_REAR_ROWS]) for i in range(4)]
+    fr = [sum(row[i] for row in acc[N_REAR_ROWS:]) for i in range(4)]
+    flat_shear = 0.0
+    for a, bb in p.flat_rows(order):
+        th, w = _nodes(a, bb, order)
+        flat_shear = flat_shear + np.sum(
+            w * p.tau(p.sigma_t[:, None], p.j_flat(th)) / np.cos(th) ** 2, axis=1
+        )
+    # The flat's normal-stress moment ∫σ_t tanθ/cos²θ dθ over [−θ_t, θ_t] is σ_t [tan²θ/2] = 0
+    # exactly (σ_t uniform), taken as 0 as jaxwheel takes it.
     lever = r - p.delta_t
     lever_shear = r if options.torque == "tread" else lever
-    Fz = r * b * (fp[0] + fr[0] + rr[0]) + p.sigma_t * b * p.l_t
-    H = r * b * (fp[1] + fr[1]) + lever * b * flat_shear + r * b * (rr[1] - rr[2])
-    R_c = r * b * (fp[2] + fr[2])
+    Fz = r * b * (fr[0] + rr[0]) + p.sigma_t * b * p.l_t
+    H = r * b * fr[1] + lever * b * flat_shear + r * b * (rr[1] - rr[2])
+    R_c = r * b * fr[2]
     R_w = flexing_resistance(wheel, static["theta_t"], static["delta_t"])
-    T = (
-        r * r * b * (fp[3] + fr[3] + rr[3])
-        + lever_shear * lever * b * flat_shear
-        + lever**2 * b * flat_moment
-    )
+    T = r * r * b * (fr[3] + rr[3]) + lever_shear * lever * b * flat_shear
     DP = H - (R_c + R_w)
     # A root whose force balance misses W by more than √ε·W is reported as not found.
     found = found & (np.abs(Fz - W) <= np.sqrt(np.finfo(float).eps) * W)

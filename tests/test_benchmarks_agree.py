@@ -4,10 +4,10 @@ The SciPy reference (adaptive quad per contact section, brentq roots, one point 
 time, no jaxwheel import) doubles as the core's independent check: a flexible wheel
 (P_w = 5000 Pa, θ_t ≈ 25°), a nearly rigid flexible one (P_w = 10000 Pa, θ_t ≈ 0.59°),
 an explicitly rigid wheel, driving and braking slip under both braking readings and
-both torque readings. The NumPy reference uses the same Gauss–Legendre rule (the front
-arc cut at θ_m and, braking, at the zero of j) and the same root finders as jaxwheel
-(the default Newton solve with dual-number derivatives, and the Illinois one), so it
-must agree to rounding, braking lanes included.
+both torque readings. The NumPy reference uses the same Gauss–Legendre row table (the
+front arc cut at θ_m and, braking, every section cut at the zeros of j) and the same root
+finders as jaxwheel (the default Newton solve with dual-number derivatives, and the
+Illinois one), so it must agree to rounding, braking lanes included.
 """
 
 from __future__ import annotations
@@ -24,11 +24,12 @@ from benchmarks import scipy_reference as spref
 from benchmarks._dual import value_and_derivative
 
 SLIPS = np.array([-0.6, -0.2, 0.0, 0.15, 0.5, 0.9])
-#: The NumPy peer runs the same rules and root finders, so it agrees to rounding, braking
-#: lanes included: measured (float64, every field) at most 2.0e-14 (DP of "flexible" and of
-#: "braking-kinematic-tread", Newton), 1.3e-15 ("rigid"), 2.7e-14 (the Illinois test).
-#: Held to about 10× that, not to the benchmark gate's 1e-6.
-NUMPY_TOLERANCE = 3e-13
+#: The NumPy peer runs the same row table (every section cut at the zeros of j, the same
+#: orders per row) and root finders, so it agrees to rounding, braking lanes included:
+#: measured (float64, every field) at most 2.0e-14 on the cases below, 2.5e-13 (T, kinematic
+#: braking at s = −0.05, where T is small and the two codes' j differ by rounding) in the
+#: shear-cut test. Held to the benchmark gate's peer tolerance, 1e-12 (not to its 1e-6).
+NUMPY_TOLERANCE = agree.NUMPY_TOLERANCE
 
 CASES = {
     # name: (wheel, options); each compiles one jw.sweep of (2 designs or 1) × 6 slips.
@@ -94,6 +95,50 @@ def test_numpy_reference_illinois_agrees(soil, load):
         )
     worst = agree.check("numpy (illinois)", agree.errors(out, ref, float(load.W), 0.1), tol=NUMPY_TOLERANCE)
     assert worst < NUMPY_TOLERANCE
+
+
+def _peer_cut_lengths(soil, wheel, load, slips, opts):
+    """Lengths of the rows only a shear reversal opens, in the peer at its own root: the
+    rear arc's second and third, the flat's second, the front's second (arrays (N,))."""
+    s_b, w_b, (W, slip) = npref._broadcast(
+        cases.plain_soil(soil), cases.plain_wheel(wheel), float(load.W), slips
+    )
+    static = npref.solve_static(s_b, w_b, W, opts)
+    x, _ = npref._solve_rut_variable(s_b, w_b, W, static, slip, opts)
+    p = npref._Patch((w_b["D"] / 2 - static["delta_t"]) * x**4, s_b, w_b, static, slip, opts)
+    rows, flat = p.arc_rows(opts.quad_order), p.flat_rows(opts.quad_order)
+    return {
+        k: r[1] - r[0]
+        for k, r in (("rear", rows[1]), ("rear_2", rows[2]), ("flat", flat[1]), ("front", rows[4]))
+    }
+
+
+def test_numpy_reference_shear_cuts_agree(soil, load):
+    """Braking slips where j changes sign on the front arc (−0.07, nearly rigid wheel),
+    on the rear arc (−0.05, nearly rigid) and on the flat (P_w = 5000 Pa): the peer cuts
+    its rows there as jaxwheel does (the cuts checked to be open, not vacuous) and agrees
+    to rounding, kinematic braking with the Newton solve, paper braking with Illinois."""
+    wheel, _ = CASES["flexible"]
+    slips = np.array([-0.07, -0.05, -0.03])
+    for kw in (dict(braking="kinematic"), dict(braking="paper", solver="illinois", scan_points=32)):
+        options = jw.ModelOptions(**kw)
+        out = jw.sweep(soil, wheel, load, slips, options)
+        with np.errstate(all="ignore"):
+            ref = npref.sweep(
+                cases.plain_soil(soil),
+                cases.plain_wheel(wheel),
+                float(load.W),
+                slips,
+                cases.ref_options(options),
+            )
+            ref = {k: v.reshape(np.shape(out.z)) for k, v in ref.items()}
+            lengths = [_peer_cut_lengths(soil, wheel.replace(P_w=pw), load, slips, cases.ref_options(options))
+                       for pw in (5000.0, 10000.0)]  # fmt: skip
+        for key in ("rear", "flat", "front"):
+            assert any(np.any(ln[key] > 1e-3) for ln in lengths), key
+        errs = agree.errors(out, ref, float(load.W), 0.1)
+        worst = agree.check(f"numpy (cuts, {kw})", errs, tol=NUMPY_TOLERANCE)
+        assert worst < NUMPY_TOLERANCE
 
 
 def test_numpy_dual_derivative_matches_finite_difference(soil, load):
