@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 import types
 
 import pytest
@@ -124,6 +125,14 @@ def test_subcommand_non_numeric_value(name, option, kind, capsys):
 # --- the dispatcher: errors raised by a command's run() --------------------------------
 
 
+def _add_command(monkeypatch, command: str, module: types.ModuleType) -> None:
+    """Register ``module`` as the sub-command ``command`` the way the CLI finds its own:
+    a name in ``cli.COMMAND_MODULES`` and a module of the ``jaxwheel.cli`` package."""
+    name = module.__name__
+    monkeypatch.setitem(sys.modules, f"{cli.__name__}.{name}", module)
+    monkeypatch.setitem(cli.COMMAND_MODULES, command, name)
+
+
 def _fake_module(exc: Exception) -> types.ModuleType:
     module = types.ModuleType("robust_fake_cli")
 
@@ -148,7 +157,7 @@ def _fake_module(exc: Exception) -> types.ModuleType:
     ids=["ValueError", "FileNotFoundError", "IsADirectoryError"],
 )
 def test_run_errors_become_one_line_and_status_2(exc, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, _fake_module(exc)))
+    _add_command(monkeypatch, "fake", _fake_module(exc))
     code, out, err = _main(["fake"], capsys)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and "Traceback" not in err
@@ -166,7 +175,7 @@ def test_library_validation_message_reaches_the_user(capsys, monkeypatch):
 
     module = types.ModuleType("robust_fake_cli2")
     module.register = lambda sub: sub.add_parser("wheel", help="[m]").set_defaults(func=run)
-    monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, module))
+    _add_command(monkeypatch, "wheel", module)
     code, _, err = _main(["wheel"], capsys)
     assert code == 2
     msg = "Wheel.D = -0.2 m is outside the valid range (0, inf) m (finite values only)"
