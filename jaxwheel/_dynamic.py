@@ -6,7 +6,8 @@ z_max = r (below the axle, θ_f ≤ 90°) for the seed model and z_max = D (the 
 buried to its top, θ_f ≤ 180°) for the 3-D model (``ModelOptions.lateral`` set), whose
 CMU rows at β = 90° sink deeper than r (:func:`sinkage_limit`). The
 unknown is the rut depth u = z − δ_t = (z_max − δ_t) x⁴ with x ∈ [0, 1], solved for x by
-:func:`jaxwheel.first_root` and differentiated implicitly. Solving for u itself
+:func:`jaxwheel.first_root_newton` (the default; :func:`jaxwheel.first_root` with
+``solver="illinois"``) and differentiated implicitly. Solving for u itself
 (not for z or θ_f) keeps the flat-section stress (k_c/L + k_φ) u^n exact when u is far
 below the resolution of z (stiff clays with small n give u ~ 1e-20 m); the x⁴ map makes
 the coarse scan fine near u = 0 and still covers the whole range up to z_max. As a
