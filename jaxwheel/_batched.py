@@ -87,7 +87,10 @@ def _performance_core(soil, wheel, load, slip, beta, options, chunk_size):
 @jax.jit(static_argnames=("options", "chunk_size"))
 def _sweep_core(soil, wheel, load, slip, beta, options, chunk_size):
     (soil, wheel, load), shape = _flatten_batch((soil, wheel, load))
-    statics = jax.vmap(lambda s, w, l: solve_static(s, w, l, options))(soil, wheel, load)
+    # The static solve is chunked too (chunk_size designs at a time): its 256-point scans,
+    # unchunked over 5·10⁴ designs, held most of a 10⁶-point sweep's memory
+    # (benchmarks/RESULTS.md, memory).
+    statics = _map(lambda dsg: solve_static(*dsg, options), (soil, wheel, load), chunk_size)
     n_slip = slip.shape[0]
     n_points = statics.z0.shape[0] * n_slip
 
