@@ -8,16 +8,46 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
+import tempfile
 
-import jax
+# XLA's CPU compilation is most of the suite's time (~80 %, measured with jax.monitoring's
+# compile events), and the tests' small grids run in milliseconds: compile with LLVM's
+# cheap pipeline (about half the compile time; the values agree with an optimised build
+# to rounding: the golden tests hold at 1e-12). Set before JAX starts its CPU backend; a
+# user's own XLA_FLAGS come first and JAXWHEEL_TEST_FULL_OPT=1 keeps XLA's defaults.
+FAST_COMPILE_FLAGS = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+if not os.environ.get("JAXWHEEL_TEST_FULL_OPT"):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE_FLAGS}".strip()
+
+import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 # The CLI tests call main() in-process: keep its compilation cache out of the user's home.
 os.environ.setdefault("JAXWHEEL_NO_CACHE", "1")
+#: The suite's own persistent compilation cache, one temporary folder per run shared by
+#: the pytest-xdist workers (they inherit it from the controller): modules drop their
+#: compiled programs (below), and a program compiled again in a later module or on the
+#: other worker is read back instead of compiled. Removed when the run ends.
+TEST_JIT_CACHE_ENV = "JAXWHEEL_TEST_JIT_CACHE"
 
 import pytest  # noqa: E402
 
 import jaxwheel as jw  # noqa: E402
+
+
+def pytest_configure(config):
+    if TEST_JIT_CACHE_ENV not in os.environ:  # the controller (or a run without xdist)
+        os.environ[TEST_JIT_CACHE_ENV] = tempfile.mkdtemp(prefix="jaxwheel-test-jit-")
+        config._jaxwheel_jit_cache_owner = True
+    jax.config.update("jax_compilation_cache_dir", os.environ[TEST_JIT_CACHE_ENV])
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+
+def pytest_unconfigure(config):
+    if getattr(config, "_jaxwheel_jit_cache_owner", False):
+        shutil.rmtree(os.environ.pop(TEST_JIT_CACHE_ENV), ignore_errors=True)
 
 
 @pytest.fixture(scope="session")
