@@ -61,6 +61,7 @@ from ._results import Reason as Reason
 from ._results import reason_codes as reason_codes
 from ._root import first_root as first_root
 from ._root import first_root_newton as first_root_newton
+from ._root import first_root_secant as first_root_secant
 from ._slip_sinkage import sinkage_exponent as sinkage_exponent
 from ._soil import SOIL_3D_FIELDS as SOIL_3D_FIELDS
 from ._soil import Soil as Soil

@@ -36,7 +36,7 @@ from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._ranges import TESTED_DOMAIN, in_range
-from ._root import first_root, first_root_newton
+from ._root import first_root, first_root_newton, first_root_secant
 from ._slip_sinkage import dynamic_soil
 from ._soil import Soil
 from ._static import StaticState
@@ -145,6 +145,19 @@ def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
     dtype = jnp.result_type(wheel.D)
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
     zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
+    if options.solver == "secant":
+        coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
+        return first_root_secant(
+            _dynamic_residual,
+            options,
+            options.scan_points,
+            options.secant_steps,
+            zero,
+            one,
+            args,
+            coarse,
+            options.secant_coarse_steps,
+        )
     if options.solver == "newton":
         # Quadrature by need: the scan and the first Newton steps at ``coarse_order``, the
         # polishing steps (and every reported force) at ``quad_order``.

@@ -41,14 +41,14 @@ def safe_sqrt(x: ArrayLike) -> jax.Array:
 def shear_mobilisation(j: ArrayLike, k: ArrayLike) -> jax.Array:
     """sign(j)·(1 − exp(−|j|/k)), odd in j and smooth through j = 0 (slope 1/k).
 
-    Each branch sees an argument clipped to its own sign so that neither overflows
-    (exp of a large positive number) where it is not selected.
+    The exponent is −|j|/k ≤ 0, so nothing overflows for either sign.
     """
     j = jnp.asarray(j)
-    # where, not maximum/minimum: JAX splits the derivative of max(j, 0) at j = 0 into
+    # |j| by where, not abs/maximum: JAX splits the derivative of max(j, 0) at j = 0 into
     # halves, which would halve the slope 1/k exactly where a slip angle β = 0 puts every
     # lateral displacement (d F_y / d β at β = 0 came out half the finite difference).
+    # One expm1 of −|j|/k ≤ 0 serves both signs (never overflows; one transcendental a
+    # node instead of two where-selected branches).
     positive = j >= 0
-    j_pos = jnp.where(positive, j, 0.0)
-    j_neg = jnp.where(positive, 0.0, j)
-    return jnp.where(positive, -jnp.expm1(-j_pos / k), jnp.expm1(j_neg / k))
+    mobilised = -jnp.expm1(-jnp.where(positive, j, -j) / k)
+    return jnp.where(positive, mobilised, -mobilised)

@@ -10,7 +10,7 @@ LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
 #: Options of the 3-D model (slip angle, docs/model.md "The 3-D wheel"). At their
 #: defaults the model is the seed model; :meth:`ModelOptions.as_dict` omits them there.
 OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
-SOLVER_OPTIONS = ("newton", "illinois")
+SOLVER_OPTIONS = ("secant", "newton", "illinois")
 #: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
 #: records of the seed model keep the keys they always had.
 _OMIT_AT_DEFAULT = (*OPTIONS_3D,)
@@ -28,9 +28,11 @@ class ModelOptions:
             so s = −1 is a locked wheel.
         quad_order: Gauss–Legendre points per contact section (see docs/model.md for the
             convergence study behind the default).
-        solver: refinement of the dynamic solve's scan cell: ``"newton"`` (safeguarded
+        solver: refinement of the dynamic solve's scan cell: ``"secant"`` (safeguarded
+            secant steps, one plain residual evaluation each,
+            :func:`jaxwheel.first_root_secant`; the default), ``"newton"`` (safeguarded
             Newton with the derivative from a JVP, :func:`jaxwheel.first_root_newton`;
-            the default) or ``"illinois"`` (bracketed regula falsi,
+            the default of issue 11's first round) or ``"illinois"`` (bracketed regula falsi,
             :func:`jaxwheel.first_root`, the solver before issue 11; use it with
             ``scan_points=32``). docs/model.md, Solvers.
         scan_points: points of the dynamic solve's coarse bracket scan before the
@@ -39,7 +41,11 @@ class ModelOptions:
             scan and first ``coarse_steps`` Newton steps with ``solver="newton"`` (they
             only have to find the cell and come near the root; the last ``newton_steps``
             steps and every reported force use ``quad_order``).
-        coarse_steps: Newton steps at ``coarse_order`` after the scan.
+        coarse_steps: Newton steps at ``coarse_order`` after the scan (``"newton"``).
+        secant_coarse_steps: secant steps at ``coarse_order`` after the scan
+            (``"secant"``).
+        secant_steps: secant steps at ``quad_order`` that end the dynamic solve with
+            ``solver="secant"`` (the first a chord step with the coarse slope).
         refine_steps: Illinois (bracketed regula falsi) steps after a scan (fixed cost
             under vmap): the static solve, and the dynamic one with ``solver="illinois"``.
         newton_steps: safeguarded Newton steps at ``quad_order`` that end the dynamic
@@ -58,7 +64,7 @@ class ModelOptions:
     torque: str = "paper"
     braking: str = "paper"
     quad_order: int = 24
-    solver: str = "newton"
+    solver: str = "secant"
     scan_points: int = 12
     refine_steps: int = 12
     lateral: str = "none"
@@ -67,6 +73,8 @@ class ModelOptions:
     newton_steps: int = 2
     coarse_order: int = 8
     coarse_steps: int = 6
+    secant_coarse_steps: int = 6
+    secant_steps: int = 3
 
     def __post_init__(self) -> None:
         if self.torque not in TORQUE_OPTIONS:
@@ -89,6 +97,8 @@ class ModelOptions:
             ("refine_steps", 2),
             ("newton_steps", 1),
             ("coarse_steps", 0),
+            ("secant_coarse_steps", 0),
+            ("secant_steps", 1),
         ):
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo or v > 4096:

@@ -140,6 +140,108 @@ def _bracket_and_newton(
     return jnp.where(found, x, hi), found
 
 
+#: The power of the residual's growth from g(lo) assumed by the first secant step of the
+#: first cell, g − g(lo) ∝ (x − lo)^p (the dynamic solve: F_z ∝ u^m with u ∝ x⁴ and
+#: m ≈ n … n + ½, so p ≈ 4n … 4n + 2, at most ≈ 8.4 in the tested domain n ≤ 1.6). Only
+#: the first step uses it; the next ones take the slope of the log-log line through two
+#: evaluations. Taken from the top of that range: a power above the true one stops short
+#: of the root (harmless), one below it overshoots, possibly to where g − g(lo) is below
+#: rounding (then the bracket is bisected geometrically until it is not).
+FIRST_CELL_POWER = 8.0
+
+
+def _secant_coordinates(x, g, lo, g_lo, log_lane):
+    """(φ, ψ, usable) of the secant steps: (x, g) itself, or, in the first cell
+    (``log_lane``), (ln(x − lo), ln(g − g_lo) − ln(−g_lo)), where a power law from lo is a
+    straight line with its root at ψ = 0; ``usable`` is False where the logarithm of a
+    log lane is undefined (x ≤ lo or g ≤ g_lo)."""
+    G = g - g_lo
+    ok = (x > lo) & (G > 0) & (g_lo < 0)
+    phi = jnp.where(log_lane, jnp.log(jnp.where(ok, x - lo, 1.0)), x)
+    psi = jnp.where(log_lane, jnp.log(jnp.where(ok, G, 1.0)) - jnp.log(jnp.where(ok, -g_lo, 1.0)), g)
+    return phi, psi, ~log_lane | ok
+
+
+def _secant_target(phi, psi, slope, lo, log_lane):
+    """x of the secant (or chord) step φ − ψ / slope, mapped back from log coordinates."""
+    phi_new = phi - psi / slope
+    return jnp.where(log_lane, lo + jnp.exp(jnp.clip(phi_new, -745.0, 80.0)), phi_new)
+
+
+def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, log_lane, args):
+    """``steps`` safeguarded secant steps from x in the bracket [a, b]: plain evaluations.
+
+    Each step evaluates g at x, narrows the bracket with it, and moves to the root of the
+    line through the last two evaluations (``prev`` = (φ, ψ, usable) of the one before; in
+    log coordinates on a first-cell lane, :func:`_secant_coordinates`); without a usable
+    pair it keeps the last slope (a chord step), and a step that leaves the bracket, or a
+    slope that is not positive, bisects the bracket instead (geometrically on a log lane). Superlinear (order 1.6) on a
+    smooth cell, one plain evaluation a step (a Newton step costs a JVP, 2–3 of them).
+    Returns (the next estimate, the last (φ, ψ, usable), the last slope, best iterate).
+    """
+    slack = 4 * jnp.finfo(x.dtype).eps * (jnp.abs(a) + jnp.abs(b))
+
+    def step(_, state):
+        a, b, x, (phi_p, psi_p, use_p), slope, best_x, best_g, _ = state
+        g = residual(x, args, options)
+        better = jnp.abs(g) < best_g  # False for a NaN g
+        best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
+        up = g >= 0
+        a = jnp.where(up, a, x)
+        b = jnp.where(up, x, b)
+        phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
+        d_phi = phi - phi_p
+        fresh = jnp.where(use & use_p & (d_phi != 0), (psi - psi_p) / jnp.where(d_phi != 0, d_phi, 1.0), slope)
+        slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
+        ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g)
+        x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
+        inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
+        # Bisection: geometric on a log lane once a point below the root is known (the
+        # root may lie decades below b there), arithmetic otherwise.
+        geometric = log_lane & (a > lo)
+        mid = jnp.where(geometric, lo + jnp.sqrt(jnp.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b))
+        x_next = jnp.where(inside, jnp.clip(x_new, a, b), mid)
+        return a, b, x_next, (phi, psi, use), slope, best_x, best_g, inside
+
+    inf = jnp.asarray(jnp.inf, x.dtype)
+    state = (a, b, x, prev, slope, x, inf, jnp.asarray(True))
+    _, _, x, prev, slope, best_x, best_g, secant = jax.lax.fori_loop(0, steps, step, state)
+    estimate = jnp.where(secant | ~jnp.isfinite(best_g), x, best_x)
+    return estimate, prev, slope
+
+
+def _bracket_and_secant(residual, options, scan_points, steps, lo, hi, args, coarse, coarse_steps):
+    # The stages of _bracket_and_newton with secant steps: the scan and ``coarse_steps``
+    # steps on the cheap residual, then ``steps`` on the residual itself in the scan cell
+    # widened by 1e-3 of a cell; the first of those is a chord step with the cheap
+    # residual's last slope (a secant through one cheap and one exact value would carry
+    # their difference into the slope).
+    cheap = options if coarse is None else coarse
+    a, b, ga, gb, found = _scan(residual, cheap, scan_points, lo, hi, args)
+    g_lo = jnp.where(a > lo, 0.0, ga)
+    log_lane = (a <= lo) & (ga < 0)
+    den = gb - ga
+    cell = den > 0
+    # First step: in the first cell from b along the assumed power law; elsewhere the
+    # secant point of the cell (regula falsi), the line through its two ends.
+    phi_b, psi_b, use_b = _secant_coordinates(b, gb, lo, g_lo, log_lane)
+    slope0 = jnp.where(log_lane, FIRST_CELL_POWER, jnp.where(cell, den / jnp.where(b > a, b - a, 1.0), 1.0))
+    x = jnp.where(cell & use_b, _secant_target(phi_b, psi_b, slope0, lo, log_lane), b)
+    x = jnp.clip(jnp.where(jnp.isfinite(x), x, b), a, b)
+    prev = (phi_b, psi_b, use_b & cell)
+    if coarse_steps:
+        x, prev, slope0 = _secant_in_cell(
+            residual, cheap, coarse_steps, a, b, x, prev, slope0, lo, g_lo, log_lane, args
+        )
+    if coarse is not None:
+        pad = 1e-3 * (hi - lo) / (scan_points - 1)
+        a = jnp.where(a > lo, jnp.maximum(a - pad, lo), a)
+        b = jnp.minimum(b + pad, hi)
+        prev = (prev[0], prev[1], jnp.zeros_like(prev[2]))  # a cheap value: chord first
+    x, _, _ = _secant_in_cell(residual, options, steps, a, b, x, prev, slope0, lo, g_lo, log_lane, args)
+    return jnp.where(found, x, hi), found
+
+
 @functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3))
 def first_root(
     residual: Residual,
@@ -230,3 +332,48 @@ def _first_root_newton_bwd(
 
 
 first_root_newton.defvjp(_first_root_newton_fwd, _first_root_newton_bwd)
+
+
+@functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3, 7, 8))
+def first_root_secant(
+    residual: Residual,
+    options: Any,
+    scan_points: int,
+    secant_steps: int,
+    lo: jax.Array,
+    hi: jax.Array,
+    args: Any,
+    coarse: Any = None,
+    coarse_steps: int = 0,
+) -> tuple[jax.Array, jax.Array]:
+    """Smallest x in [lo, hi] with residual(x, args, options) = 0, and a found flag.
+
+    The stages of :func:`first_root_newton` (the same scan, ``coarse`` residual and
+    widened cell; the same outputs and implicit VJP) with safeguarded secant steps
+    instead of Newton steps: each step is one plain evaluation of the residual (a Newton
+    step's JVP costs 2–3), the line through the last two evaluations gives the next
+    point (order ≈ 1.6), every evaluation narrows the bracket, and a step that leaves it
+    bisects it, so the root stays the one in the first cell with a sign change. In the
+    first cell the steps run on ln(g − g(lo)) against ln(x − lo), where a power law is a
+    straight line; the first of them assumes the power :data:`FIRST_CELL_POWER`. The
+    first step on the exact residual is a chord step with the coarse residual's slope.
+    """
+    return _bracket_and_secant(
+        residual, options, scan_points, secant_steps, lo, hi, args, coarse, coarse_steps
+    )
+
+
+def _first_root_secant_fwd(residual, options, scan_points, secant_steps, lo, hi, args, coarse, coarse_steps):
+    x, found = _bracket_and_secant(
+        residual, options, scan_points, secant_steps, lo, hi, args, coarse, coarse_steps
+    )
+    return (x, found), (x, found, lo, hi, args)
+
+
+def _first_root_secant_bwd(
+    residual, options, scan_points, secant_steps, coarse, coarse_steps, saved, cotangents
+):
+    return _first_root_bwd(residual, options, scan_points, secant_steps, saved, cotangents)
+
+
+first_root_secant.defvjp(_first_root_secant_fwd, _first_root_secant_bwd)

@@ -1,5 +1,6 @@
-"""The dynamic solve's default solver (12-point scan + Newton at order 8, Newton polish at
-order 24; docs/model.md, Solvers) against closed forms and against the former solver."""
+"""The dynamic solve's solvers (12-point scan at order 8, then secant steps (the default)
+or Newton steps at order 8 and at order 24; docs/model.md, Solvers) against closed forms
+and against the former Illinois solver."""
 
 from __future__ import annotations
 
@@ -13,6 +14,11 @@ import pytest
 import jaxwheel as jw
 
 ILLINOIS = jw.ModelOptions(solver="illinois", scan_points=32)
+#: The two staged root finders with their default step counts (fine, coarse).
+FINDERS = {
+    "secant": (jw.first_root_secant, 3, 6),
+    "newton": (jw.first_root_newton, 2, 6),
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,21 +40,26 @@ def _cubic_root(p, q):
     return float(r[np.argmin(np.abs(r.imag))].real)
 
 
+@pytest.mark.parametrize("finder", list(FINDERS))
 @pytest.mark.parametrize("eps", [0.0, 1e-5, 1e-3])
-def test_polish_reaches_the_exact_root_from_a_perturbed_scan(eps):
+def test_polish_reaches_the_exact_root_from_a_perturbed_scan(eps, finder):
+    root, fine, coarse = FINDERS[finder]
     p, q = jnp.asarray(0.7), jnp.asarray(0.9)
-    x, found = jw.first_root_newton(
-        _cubic, _Perturb(0.0), 12, 2, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(eps), 6
+    x, found = root(
+        _cubic, _Perturb(0.0), 12, fine, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(eps), coarse
     )
     assert bool(found)
     assert float(x) == pytest.approx(_cubic_root(0.7, 0.9), rel=1e-14)
 
 
-def test_polish_gradient_is_the_implicit_derivative():
+@pytest.mark.parametrize("finder", list(FINDERS))
+def test_polish_gradient_is_the_implicit_derivative(finder):
     # dx/dq = 1 / g'(x) = 1 / (3x² + p), dx/dp = −x / (3x² + p), at the exact root.
+    find, fine, coarse = FINDERS[finder]
+
     def root(p, q):
-        return jw.first_root_newton(
-            _cubic, _Perturb(0.0), 12, 2, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(1e-4), 6
+        return find(
+            _cubic, _Perturb(0.0), 12, fine, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(1e-4), coarse
         )[0]
 
     gp, gq = jax.grad(root, argnums=(0, 1))(jnp.asarray(0.7), jnp.asarray(0.9))
@@ -63,27 +74,31 @@ def _two_humps(x, args, options):
     return -(x - a) * (x - b) + options.eps * x
 
 
-def test_returns_the_smallest_of_two_roots():
-    x, found = jw.first_root_newton(
+@pytest.mark.parametrize("finder", list(FINDERS))
+def test_returns_the_smallest_of_two_roots(finder):
+    root, fine, coarse = FINDERS[finder]
+    x, found = root(
         _two_humps,
         _Perturb(0.0),
         12,
-        2,
+        fine,
         jnp.asarray(0.0),
         jnp.asarray(1.0),
         (jnp.asarray(0.31), jnp.asarray(0.74)),
         _Perturb(1e-6),
-        6,
+        coarse,
     )
     assert bool(found) and float(x) == pytest.approx(0.31, rel=1e-14)
 
 
-def test_no_sign_change_is_not_found():
-    x, found = jw.first_root_newton(
+@pytest.mark.parametrize("finder", list(FINDERS))
+def test_no_sign_change_is_not_found(finder):
+    root, fine, _ = FINDERS[finder]
+    x, found = root(
         _two_humps,
         _Perturb(0.0),
         12,
-        2,
+        fine,
         jnp.asarray(0.0),
         jnp.asarray(1.0),
         (jnp.asarray(1.5), jnp.asarray(1.7)),
@@ -91,26 +106,54 @@ def test_no_sign_change_is_not_found():
     assert not bool(found) and float(x) == 1.0  # the documented placeholder hi
 
 
+def _power_law(x, args, options):
+    # A x^p (1 + x) − W: from g(0) = −W like the loads of the dynamic solve, with its
+    # root decades below the first scan point 1/11 (the first cell); the "coarse"
+    # residual has A (1 + eps).
+    a, p, w = args
+    return a * (1.0 + options.eps) * x**p * (1.0 + x) - w
+
+
+@pytest.mark.parametrize("finder", list(FINDERS))
+@pytest.mark.parametrize("p", [1.5, 4.0, 9.0])
+def test_first_cell_root_decades_below_the_scan(finder, p):
+    find, fine, coarse = FINDERS[finder]
+    x_star, w = 3e-7, 2.0
+    a = w / (x_star**p * (1.0 + x_star))
+    args = (jnp.asarray(a), jnp.asarray(p), jnp.asarray(w))
+    x, found = find(
+        _power_law, _Perturb(0.0), 12, fine, jnp.asarray(0.0), jnp.asarray(1.0), args, _Perturb(1e-3), coarse
+    )
+    assert bool(found)
+    assert float(x) == pytest.approx(x_star, rel=1e-13)
+
+
 @jax.jit
 def _paper_sweeps(soil, wheels, load, slips):
     # The paper's braking reading only (two programs: compile time dominates the suite).
     return {
         name: jax.vmap(lambda w, o=o: jw.sweep(soil, w, load, slips, options=o))(wheels)
-        for name, o in (("newton", jw.ModelOptions()), ("illinois", ILLINOIS))
+        for name, o in (
+            ("secant", jw.ModelOptions()),
+            ("newton", jw.ModelOptions(solver="newton")),
+            ("illinois", ILLINOIS),
+        )
     }
 
 
-def test_default_solver_matches_the_former_solver_on_the_paper_wheels(paper):
+def test_default_solver_matches_the_former_solvers_on_the_paper_wheels(paper):
     soil, wheels, load = paper
     stacked = jax.tree_util.tree_map(lambda *a: jnp.stack([jnp.asarray(x, float) for x in a]), *wheels)
     out = _paper_sweeps(soil, stacked, load, jnp.linspace(-0.6, 0.95, 16))
-    new, old = out["newton"], out["illinois"]
-    np.testing.assert_array_equal(np.asarray(new.valid), np.asarray(old.valid))
+    new = out["secant"]
     assert np.asarray(new.valid).sum() >= 32
-    for f in ("z", "DP", "T", "Fz"):
-        a, b = np.asarray(getattr(new, f)), np.asarray(getattr(old, f))
-        scale = np.maximum(np.abs(b), float(load.W) * 1e-3)
-        assert np.nanmax(np.abs(a - b) / scale) < 1e-12, f
+    for former in ("newton", "illinois"):
+        old = out[former]
+        np.testing.assert_array_equal(np.asarray(new.valid), np.asarray(old.valid))
+        for f in ("z", "DP", "T", "Fz"):
+            a, b = np.asarray(getattr(new, f)), np.asarray(getattr(old, f))
+            scale = np.maximum(np.abs(b), float(load.W) * 1e-3)
+            assert np.nanmax(np.abs(a - b) / scale) < 1e-12, (former, f)
 
 
 def test_braking_lane_with_a_convex_cell_is_solved():
@@ -134,8 +177,10 @@ def test_braking_lane_with_a_convex_cell_is_solved():
         D=D, b=0.99 * D, P_w=47430.043761329434, h=D / 2 * 0.4923352673247343, k_e=3.6151523720669975e-255
     )
     load = jw.Load(W=1.7538862853741009)
-    new = jw.performance(soil, wheel, load, -0.48553530516096577)
     old = jw.performance(soil, wheel, load, -0.48553530516096577, options=ILLINOIS)
-    assert bool(new.valid) and bool(old.valid)
-    assert float(new.z) == pytest.approx(float(old.z), rel=1e-12)
-    assert abs(float(new.Fz) - 1.7538862853741009) <= 1e-10 * 1.7538862853741009
+    assert bool(old.valid)
+    for solver in ("secant", "newton"):
+        new = jw.performance(soil, wheel, load, -0.48553530516096577, options=jw.ModelOptions(solver=solver))
+        assert bool(new.valid), solver
+        assert float(new.z) == pytest.approx(float(old.z), rel=1e-12), solver
+        assert abs(float(new.Fz) - 1.7538862853741009) <= 1e-10 * 1.7538862853741009, solver
