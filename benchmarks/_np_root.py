@@ -1,6 +1,6 @@
-"""Vectorised first-root finders of the NumPy peer: jaxwheel's two solvers, lane by lane.
+"""Vectorised first-root finders of the NumPy peer: jaxwheel's three solvers, lane by lane.
 
-Both start from the same scan: ``scan_points`` points on [lo, hi] find the first cell
+All start from the same scan: ``scan_points`` points on [lo, hi] find the first cell
 [a, b] with g(a) < 0 ≤ g(b) (``found`` False where there is none, x = hi then). Then
 
 * :func:`first_root` (jaxwheel ``first_root``): ``refine_steps`` fixed Illinois
@@ -13,7 +13,15 @@ Both start from the same scan: ``scan_points`` points on [lo, hi] find the first
   by more than 4 ulps, or meets a non-positive slope, bisects instead; in the first cell
   the step is Newton on ln(g − g(lo)) against ln(x − lo); the result is the last Newton
   step, or the best evaluated iterate after a bisection (jaxwheel/_root.py, docs/model.md
-  "Solvers").
+  "Solvers");
+* :func:`first_root_secant` (jaxwheel ``first_root_secant``, its default): the stages of
+  the Newton finder with safeguarded secant steps, plain evaluations of g only: the line
+  through the last two evaluations (in ln(g − g(lo)) against ln(x − lo) on a first-cell
+  lane) gives the next point; the first step goes from b with the power
+  :data:`FIRST_CELL_POWER` on a first-cell lane, to the regula-falsi point elsewhere; the
+  first step on the full residual is a chord step with the cheap residual's last slope;
+  a step out of the bracket (4 ulps slack) bisects it, geometrically on a log lane; the
+  result is the last secant step, or the best evaluated iterate after a bisection.
 
 Every lane does the same number of evaluations (no lane stops early), as under ``vmap``.
 """
@@ -99,4 +107,80 @@ def first_root_newton(g_dg, lo, hi, scan_points, newton_steps, coarse_g, coarse_
         a = np.where(a > lo, np.maximum(a - pad, lo), a)
         b = np.minimum(b + pad, hi)
         x = _newton_in_cell(g_dg, newton_steps, a, b, x, lo, g_lo, first_cell)
+    return np.where(found, x, hi), found
+
+
+#: jaxwheel ``FIRST_CELL_POWER``: the power of g − g(lo) ∝ (x − lo)^p assumed by the first
+#: secant step of a first-cell lane (jaxwheel/_root.py says why 8).
+FIRST_CELL_POWER = 8.0
+
+
+def _secant_coordinates(x, g, lo, g_lo, log_lane):
+    """(φ, ψ, usable): (x, g), or (ln(x − lo), ln(g − g_lo) − ln(−g_lo)) on a log lane
+    (jaxwheel ``_secant_coordinates``)."""
+    G = g - g_lo
+    ok = (x > lo) & (G > 0) & (g_lo < 0)
+    phi = np.where(log_lane, np.log(np.where(ok, x - lo, 1.0)), x)
+    psi = np.where(log_lane, np.log(np.where(ok, G, 1.0)) - np.log(np.where(ok, -g_lo, 1.0)), g)
+    return phi, psi, ~log_lane | ok
+
+
+def _secant_target(phi, psi, slope, lo, log_lane):
+    """x of the step φ − ψ / slope, mapped back from log coordinates (jaxwheel ``_secant_target``)."""
+    phi_new = phi - psi / slope
+    return np.where(log_lane, lo + np.exp(np.clip(phi_new, -745.0, 80.0)), phi_new)
+
+
+def _secant_in_cell(g_fn, steps, a, b, x, prev, slope, lo, g_lo, log_lane):
+    """``steps`` safeguarded secant steps from x in [a, b], plain evaluations (jaxwheel
+    ``_secant_in_cell``); (estimate, last (φ, ψ, usable), last slope)."""
+    slack = 4 * np.finfo(float).eps * (np.abs(a) + np.abs(b))
+    phi_p, psi_p, use_p = prev
+    best_x, best_g = x, np.full_like(x, np.inf)
+    secant = np.ones(x.shape, bool)
+    for _ in range(steps):
+        g = g_fn(x)
+        better = np.abs(g) < best_g  # False for a NaN g
+        best_x, best_g = np.where(better, x, best_x), np.where(better, np.abs(g), best_g)
+        up = g >= 0
+        a, b = np.where(up, a, x), np.where(up, x, b)
+        phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
+        d_phi = phi - phi_p
+        fresh = np.where(use & use_p & (d_phi != 0), (psi - psi_p) / np.where(d_phi != 0, d_phi, 1.0), slope)
+        slope = np.where((fresh > 0) & np.isfinite(fresh), fresh, slope)
+        ok = use & (slope > 0) & np.isfinite(slope) & np.isfinite(g)
+        x_new = _secant_target(phi, psi, np.where(ok, slope, 1.0), lo, log_lane)
+        secant = ok & (x_new >= a - slack) & (x_new <= b + slack)
+        # Bisection: geometric on a log lane once a point below the root is known.
+        geometric = log_lane & (a > lo)
+        mid = np.where(geometric, lo + np.sqrt(np.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b))
+        x = np.where(secant, np.clip(x_new, a, b), mid)
+        phi_p, psi_p, use_p = phi, psi, use
+    estimate = np.where(secant | ~np.isfinite(best_g), x, best_x)
+    return estimate, (phi_p, psi_p, use_p), slope
+
+
+def first_root_secant(g, lo, hi, scan_points, secant_steps, coarse_g, coarse_steps):
+    """Scan and ``coarse_steps`` secant steps on ``coarse_g``, then ``secant_steps`` on
+    ``g`` in the widened scan cell, the first a chord step with the coarse slope
+    (jaxwheel ``_bracket_and_secant``); plain evaluations only; (x, found)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        a, b, ga, gb, found = _scan(coarse_g, lo, hi, scan_points)
+        g_lo = np.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
+        log_lane = (a <= lo) & (ga < 0)
+        den = gb - ga
+        cell = den > 0
+        # First step: from b along the assumed power law on a log lane, else regula falsi.
+        phi_b, psi_b, use_b = _secant_coordinates(b, gb, lo, g_lo, log_lane)
+        slope = np.where(log_lane, FIRST_CELL_POWER, np.where(cell, den / np.where(b > a, b - a, 1.0), 1.0))
+        x = np.where(cell & use_b, _secant_target(phi_b, psi_b, slope, lo, log_lane), b)
+        x = np.clip(np.where(np.isfinite(x), x, b), a, b)
+        prev = (phi_b, psi_b, use_b & cell)
+        if coarse_steps:
+            x, prev, slope = _secant_in_cell(coarse_g, coarse_steps, a, b, x, prev, slope, lo, g_lo, log_lane)
+        pad = 1e-3 * (hi - lo) / (scan_points - 1)
+        a = np.where(a > lo, np.maximum(a - pad, lo), a)
+        b = np.minimum(b + pad, hi)
+        prev = (prev[0], prev[1], np.zeros_like(prev[2]))  # a coarse value: chord first
+        x, _, _ = _secant_in_cell(g, secant_steps, a, b, x, prev, slope, lo, g_lo, log_lane)
     return np.where(found, x, hi), found

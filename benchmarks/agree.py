@@ -21,7 +21,8 @@ BRAKING_TOLERANCE = 1e-4
 #: The NumPy peer against jaxwheel (float64, CPU), driving and braking lanes alike: it
 #: runs the same rules (the front arc cut at θ_m and at the zero of j) and the same root
 #: finders, so the two agree to rounding: measured at most 4.0e-13 (T, braking lanes of
-#: ``cases.batch(10_000)``; 1.8e-13 driving), for the Newton and the Illinois solver.
+#: ``cases.batch(10_000)``; 1.8e-13 driving), for the Newton and the Illinois solver; with
+#: the secant solver (the default) 2.8e-13 (T, kinematic braking) and 2.1e-13 (DP, driving).
 NUMPY_TOLERANCE = 1e-12
 _FORCES = ("Fz", "H", "R_c", "R_w", "R", "DP")
 

@@ -66,6 +66,8 @@ def ref_options(options: jw.ModelOptions) -> Options:
         coarse_order=options.coarse_order,
         coarse_steps=options.coarse_steps,
         newton_steps=options.newton_steps,
+        secant_coarse_steps=options.secant_coarse_steps,
+        secant_steps=options.secant_steps,
     )
 
 

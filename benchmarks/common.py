@@ -22,30 +22,36 @@ RIGID_CUT = math.radians(0.5)
 #: Output fields both baselines return (jaxwheel.Performance / StaticState names).
 OUTPUT_FIELDS = ("z", "theta_f", "theta_r", "theta_m", "Fz", "H", "R_c", "R_w", "R", "DP", "T", "eta")
 STATIC_FIELDS = ("theta_t", "delta_t", "l_t", "z0")
+#: The dynamic solvers (jaxwheel ``SOLVER_OPTIONS``), the default first.
+SOLVERS = ("secant", "newton", "illinois")
 
 
 @dataclasses.dataclass(frozen=True)
 class Options:
     """The model readings (docs/model.md options) and solver sizes, mirroring ModelOptions
-    (same names, same defaults). ``solver``: the dynamic solve, ``"newton"`` (scan and
-    ``coarse_steps`` Newton steps at ``coarse_order``, ``newton_steps`` at ``quad_order``)
-    or ``"illinois"`` (scan and ``refine_steps`` Illinois steps; with ``scan_points=32`` the
-    solver before issue 11). The SciPy reference uses only the readings and ``scan_points``
-    (its bracket scans); it refines every root by brentq and integrates adaptively."""
+    (same names, same defaults). ``solver``: the dynamic solve, ``"secant"`` (the default:
+    scan and ``secant_coarse_steps`` secant steps at ``coarse_order``, ``secant_steps`` at
+    ``quad_order``), ``"newton"`` (scan and ``coarse_steps`` Newton steps at
+    ``coarse_order``, ``newton_steps`` at ``quad_order``) or ``"illinois"`` (scan and
+    ``refine_steps`` Illinois steps; with ``scan_points=32`` the solver before issue 11).
+    The SciPy reference uses only the readings and ``scan_points`` (its bracket scans); it
+    refines every root by brentq and integrates adaptively."""
 
     torque: str = "paper"
     braking: str = "paper"
     quad_order: int = 24
-    solver: str = "newton"
+    solver: str = "secant"
     scan_points: int = 12
     refine_steps: int = 12
     coarse_order: int = 8
     coarse_steps: int = 6
     newton_steps: int = 2
+    secant_coarse_steps: int = 6
+    secant_steps: int = 3
 
     def __post_init__(self) -> None:
-        if self.solver not in ("newton", "illinois"):
-            raise ValueError(f"Options.solver = {self.solver!r}; valid: ('newton', 'illinois')")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"Options.solver = {self.solver!r}; valid: {SOLVERS}")
 
 
 def to_plain(obj, fields) -> dict:

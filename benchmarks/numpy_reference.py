@@ -10,8 +10,10 @@ displacement j, with the same orders per row, and the flat's normal-stress momen
 closed form 0), and the same root finders (:mod:`benchmarks._np_root`), in the same
 variables (θ_t for the static solve: 2 × 128-point scans split at the kink l_t = b, then
 ``refine_steps`` Illinois steps; x ∈ [0, 1] with rut depth z − δ_t = (r − δ_t) x⁴ for the
-dynamic one). The dynamic solve is ``Options.solver``: ``"newton"`` (jaxwheel's default:
-a ``scan_points`` scan and ``coarse_steps`` safeguarded Newton steps at ``coarse_order``,
+dynamic one). The dynamic solve is ``Options.solver``: ``"secant"`` (jaxwheel's default:
+a ``scan_points`` scan and ``secant_coarse_steps`` safeguarded secant steps at
+``coarse_order``, ``secant_steps`` at ``quad_order``, plain evaluations only),
+``"newton"`` (the scan and ``coarse_steps`` safeguarded Newton steps at ``coarse_order``,
 ``newton_steps`` at ``quad_order``, dg/dx by forward-mode dual numbers,
 :mod:`benchmarks._dual`) or ``"illinois"`` (scan + ``refine_steps`` Illinois steps at
 ``quad_order``). Every lane does the same work (no lane stops early), as under ``vmap``.
@@ -30,7 +32,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ._dual import value_and_derivative
-from ._np_root import first_root, first_root_newton
+from ._np_root import first_root, first_root_newton, first_root_secant
 from .common import DEFAULT_OPTIONS, RIGID_CUT, SOIL_FIELDS, WHEEL_FIELDS, Options
 
 _HALF_PI = np.pi / 2
@@ -309,9 +311,11 @@ def _vertical(p: _Patch, order: int):
 def _solve_rut_variable(soil, wheel, W, static, slip, options: Options):
     """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (r − δ_t) x⁴), found flag.
 
-    ``solver="newton"``: scan and ``coarse_steps`` Newton steps at ``coarse_order``, then
-    ``newton_steps`` at ``quad_order``, derivatives by dual numbers; ``"illinois"``: scan
-    and ``refine_steps`` Illinois steps at ``quad_order`` (jaxwheel ``_solve_rut_variable``)."""
+    ``solver="secant"``: scan and ``secant_coarse_steps`` secant steps at ``coarse_order``,
+    then ``secant_steps`` at ``quad_order``; ``"newton"``: scan and ``coarse_steps`` Newton
+    steps at ``coarse_order``, then ``newton_steps`` at ``quad_order``, derivatives by dual
+    numbers; ``"illinois"``: scan and ``refine_steps`` Illinois steps at ``quad_order``
+    (jaxwheel ``_solve_rut_variable``)."""
     # x ∈ [0, 1] with rut depth u = (r − δ_t) x⁴ (jaxwheel's solver variable; the first
     # root in x is the first in z, the map being monotone).
     span = wheel["D"] / 2 - static["delta_t"]
@@ -326,6 +330,11 @@ def _solve_rut_variable(soil, wheel, W, static, slip, options: Options):
     if options.solver == "illinois":
         return first_root(residual(q), lo, hi, options.scan_points, options.refine_steps)
     qc = min(options.coarse_order, q)
+    if options.solver == "secant":
+        return first_root_secant(
+            residual(q), lo, hi, options.scan_points, options.secant_steps,
+            residual(qc), options.secant_coarse_steps,
+        )  # fmt: skip
     return first_root_newton(
         with_slope(q), lo, hi, options.scan_points, options.newton_steps,
         residual(qc), with_slope(qc), options.coarse_steps,
