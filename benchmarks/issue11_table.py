@@ -7,13 +7,15 @@ against forward, and the CLI cold and warm against a bare import.
 One process (the CLI figures are child processes started from it, see
 :mod:`benchmarks.cli_startup`). Solvers: "before" = ``ModelOptions(solver="illinois",
 scan_points=32)`` (32-point scan + 12 Illinois steps at quadrature order 24, the solver
-before issue 11) and "after" = the default ``ModelOptions()`` (12-point scan + 6
-safeguarded Newton steps with JVP derivatives at order 8, then 2 at order 24). Each is
-timed against the vectorised NumPy peer running the same algorithm
-(:func:`benchmarks.cases.ref_options`: the Newton peer takes its derivatives by dual
-numbers) and gated first: float64 against the SciPy reference (driving lanes 1e-6,
-braking lanes 1e-4, as :mod:`benchmarks.throughput`) and against its NumPy peer on every
-point (agree.NUMPY_TOLERANCE), float32 reported as its largest relative difference from
+before issue 11), "newton" = ``ModelOptions(solver="newton")`` (12-point scan + 6
+safeguarded Newton steps with JVP derivatives at order 8, then 2 at order 24) and "after"
+= the default ``ModelOptions()`` (``solver="secant"``: 12-point scan + 6 safeguarded
+secant steps at order 8, then 3 at order 24, plain evaluations). Each is timed against
+the vectorised NumPy peer running the same algorithm (:func:`benchmarks.cases.ref_options`:
+the Newton peer takes its derivatives by dual numbers) and gated first: float64 against
+the SciPy reference (driving lanes 1e-6, braking lanes 1e-4, as
+:mod:`benchmarks.throughput`) and against its NumPy peer on every point
+(agree.NUMPY_TOLERANCE), float32 reported as its largest relative difference from
 float64. Prints Markdown.
 """
 
@@ -42,6 +44,7 @@ SOLVERS = {
     'before: `ModelOptions(solver="illinois", scan_points=32)`': jw.ModelOptions(
         solver="illinois", scan_points=32
     ),
+    'newton: `ModelOptions(solver="newton")`': jw.ModelOptions(solver="newton"),
     "after: `ModelOptions()`": jw.ModelOptions(),
 }
 DTYPES = {"float64": np.float64, "float32": np.float32}
@@ -56,6 +59,8 @@ def evaluations(o: jw.ModelOptions) -> str:
     if o.solver == "illinois":
         return f"{o.scan_points} + {o.refine_steps} + 1 at q={q}"
     qc = min(o.coarse_order, q)
+    if o.solver == "secant":
+        return f"{o.scan_points} + {o.secant_coarse_steps} at q={qc}, {o.secant_steps} + 1 at q={q}"
     coarse = f"{o.scan_points} + {o.coarse_steps} JVP" if o.coarse_steps else f"{o.scan_points}"
     return f"{coarse} at q={qc}, {o.newton_steps} JVP + 1 at q={q}"
 

@@ -4,8 +4,10 @@
 
 "before" is ``ModelOptions(solver="illinois", scan_points=32)`` (the earlier 32-point
 scan + 12 Illinois steps, with today's quadrature);
-"after" is the default ``ModelOptions()`` (12-point scan + 6 safeguarded Newton steps
-with JVP derivatives at quadrature order 8, then 2 at order 24). Both run on the same
+"newton" is ``ModelOptions(solver="newton")`` (12-point scan + 6 safeguarded Newton steps
+with JVP derivatives at quadrature order 8, then 2 at order 24); "after" is the default
+``ModelOptions()`` (``solver="secant"``: 12-point scan + 6 safeguarded secant steps at
+order 8, then 3 at order 24, plain evaluations). All run on the same
 batch (:func:`benchmarks.cases.batch`), interleaved, best of ``reps``, in float64 and in
 float32 (inputs cast; the library follows the input dtype), beside the SciPy reference
 (a subsample of whole slip rows) and the vectorised NumPy peer running the same
@@ -31,7 +33,9 @@ from .baselines import run_numpy, run_scipy, scipy_rows  # noqa: E402
 from .issue11_table import evaluations as _evals  # noqa: E402
 
 BEFORE = jw.ModelOptions(solver="illinois", scan_points=32, refine_steps=12)
+NEWTON = jw.ModelOptions(solver="newton")
 AFTER = jw.ModelOptions()
+SOLVERS = {"before": BEFORE, "newton": NEWTON, "after": AFTER}
 
 
 def _cast(tree, dtype):
@@ -49,7 +53,7 @@ def main(argv=None) -> int:
     for dname, dtype in (("float64", np.float64), ("float32", np.float32)):
         soil, wheel, load = (_cast(x, dtype) for x in (b.soil, b.wheel, b.load))
         slips = b.slips.astype(dtype)
-        for name, o in (("before", BEFORE), ("after", AFTER)):
+        for name, o in SOLVERS.items():
             f = lambda soil=soil, wheel=wheel, load=load, slips=slips, o=o: jax.block_until_ready(  # noqa: E731
                 jw.sweep(soil, wheel, load, slips, o).z
             )
@@ -62,7 +66,7 @@ def main(argv=None) -> int:
             f()
             best[k] = min(best[k], time.perf_counter() - t0)
     us_np = {}
-    for name, o in (("before", BEFORE), ("after", AFTER)):
+    for name, o in SOLVERS.items():
         t0 = time.perf_counter()
         run_numpy(b, cases.ref_options(o))  # the peer running the same algorithm
         us_np[name] = (time.perf_counter() - t0) / n * 1e6
@@ -70,12 +74,12 @@ def main(argv=None) -> int:
     _, t_sp = run_scipy(b, rows, spref.Options())
     us_sp = t_sp / (rows.size * b.slips.size) * 1e6
     print(f"{n} points; SciPy reference {us_sp:.0f} µs/point ({rows.size * b.slips.size} points), "
-          f"NumPy peer before {us_np['before']:.1f}, after {us_np['after']:.1f} µs/point")  # fmt: skip
+          "NumPy peer " + ", ".join(f"{k} {v:.1f}" for k, v in us_np.items()) + " µs/point")  # fmt: skip
     print("| solver | residual evaluations per point | dtype | µs/point | × SciPy | × NumPy peer (same) |")
     print("|---|---|---|---|---|---|")
     for (name, dname), t in best.items():
         us = t / n * 1e6
-        o = BEFORE if name == "before" else AFTER
+        o = SOLVERS[name]
         print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{us_np[name] / us:.2f} |")
     return 0
 
