@@ -194,9 +194,11 @@ class _Patch:
 
     def tau(self, sigma, j):
         k = self.soil["k"][:, None]
-        # sign(j)(1 − exp(−|j|/k)), each branch on its own sign (jaxwheel shear_mobilisation)
+        # sign(j)(1 − exp(−|j|/k)), one expm1 of −|j|/k ≤ 0 for both signs (jaxwheel
+        # shear_mobilisation; the same values as one expm1 per sign, to the bit)
         pos = j >= 0
-        mob = np.where(pos, -np.expm1(-np.where(pos, j, 0.0) / k), np.expm1(np.where(pos, 0.0, j) / k))
+        mobilised = -np.expm1(-np.where(pos, j, -j) / k)
+        mob = np.where(pos, mobilised, -mobilised)
         return (self.soil["c"][:, None] + sigma * self.tan_phi) * mob
 
     def shear_rates(self):
