@@ -146,7 +146,10 @@ def _secant_in_cell(g_fn, steps, a, b, x, prev, slope, lo, g_lo, log_lane):
         a, b = np.where(up, a, x), np.where(up, x, b)
         phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
         d_phi = phi - phi_p
-        fresh = np.where(use & use_p & (d_phi != 0), (psi - psi_p) / np.where(d_phi != 0, d_phi, 1.0), slope)
+        # A fresh slope only from points more than a few ulps apart: two iterates at the
+        # root to rounding give a slope of noise, which the next (chord) step would use.
+        apart = np.abs(d_phi) > 16 * np.finfo(x.dtype).eps * (np.abs(phi) + np.abs(phi_p))
+        fresh = np.where(use & use_p & apart, (psi - psi_p) / np.where(apart, d_phi, 1.0), slope)
         slope = np.where((fresh > 0) & np.isfinite(fresh), fresh, slope)
         ok = use & (slope > 0) & np.isfinite(slope) & np.isfinite(g)
         x_new = _secant_target(phi, psi, np.where(ok, slope, 1.0), lo, log_lane)

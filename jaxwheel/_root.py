@@ -191,7 +191,10 @@ def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, lo
         b = jnp.where(up, x, b)
         phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
         d_phi = phi - phi_p
-        fresh = jnp.where(use & use_p & (d_phi != 0), (psi - psi_p) / jnp.where(d_phi != 0, d_phi, 1.0), slope)
+        # A fresh slope only from points more than a few ulps apart: two iterates at the
+        # root to rounding give a slope of noise, which the next (chord) step would use.
+        apart = jnp.abs(d_phi) > 16 * jnp.finfo(x.dtype).eps * (jnp.abs(phi) + jnp.abs(phi_p))
+        fresh = jnp.where(use & use_p & apart, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
         slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
         ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g)
         x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
@@ -199,7 +202,9 @@ def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, lo
         # Bisection: geometric on a log lane once a point below the root is known (the
         # root may lie decades below b there), arithmetic otherwise.
         geometric = log_lane & (a > lo)
-        mid = jnp.where(geometric, lo + jnp.sqrt(jnp.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b))
+        mid = jnp.where(
+            geometric, lo + jnp.sqrt(jnp.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b)
+        )
         x_next = jnp.where(inside, jnp.clip(x_new, a, b), mid)
         return a, b, x_next, (phi, psi, use), slope, best_x, best_g, inside
 

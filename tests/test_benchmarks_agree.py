@@ -6,8 +6,8 @@ time, no jaxwheel import) doubles as the core's independent check: a flexible wh
 an explicitly rigid wheel, driving and braking slip under both braking readings and
 both torque readings. The NumPy reference uses the same Gauss–Legendre row table (the
 front arc cut at θ_m and, braking, every section cut at the zeros of j) and the same root
-finders as jaxwheel (the default Newton solve with dual-number derivatives, and the
-Illinois one), so it must agree to rounding, braking lanes included.
+finders as jaxwheel (the default secant solve, the Newton solve with dual-number
+derivatives, and the Illinois one), so it must agree to rounding, braking lanes included.
 """
 
 from __future__ import annotations
@@ -117,10 +117,15 @@ def test_numpy_reference_shear_cuts_agree(soil, load):
     """Braking slips where j changes sign on the front arc (−0.07, nearly rigid wheel),
     on the rear arc (−0.05, nearly rigid) and on the flat (P_w = 5000 Pa): the peer cuts
     its rows there as jaxwheel does (the cuts checked to be open, not vacuous) and agrees
-    to rounding, kinematic braking with the Newton solve, paper braking with Illinois."""
+    to rounding: kinematic braking with the default secant solve and with the Newton solve,
+    paper braking with Illinois."""
     wheel, _ = CASES["flexible"]
     slips = np.array([-0.07, -0.05, -0.03])
-    for kw in (dict(braking="kinematic"), dict(braking="paper", solver="illinois", scan_points=32)):
+    for kw in (
+        dict(braking="kinematic"),
+        dict(braking="kinematic", solver="newton"),
+        dict(braking="paper", solver="illinois", scan_points=32),
+    ):
         options = jw.ModelOptions(**kw)
         out = jw.sweep(soil, wheel, load, slips, options)
         with np.errstate(all="ignore"):

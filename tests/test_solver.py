@@ -59,7 +59,15 @@ def test_polish_gradient_is_the_implicit_derivative(finder):
 
     def root(p, q):
         return find(
-            _cubic, _Perturb(0.0), 12, fine, jnp.asarray(0.0), jnp.asarray(2.0), (p, q), _Perturb(1e-4), coarse
+            _cubic,
+            _Perturb(0.0),
+            12,
+            fine,
+            jnp.asarray(0.0),
+            jnp.asarray(2.0),
+            (p, q),
+            _Perturb(1e-4),
+            coarse,
         )[0]
 
     gp, gq = jax.grad(root, argnums=(0, 1))(jnp.asarray(0.7), jnp.asarray(0.9))
