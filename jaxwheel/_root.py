@@ -175,8 +175,9 @@ def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, lo
     line through the last two evaluations (``prev`` = (φ, ψ, usable) of the one before; in
     log coordinates on a first-cell lane, :func:`_secant_coordinates`); without a usable
     pair it keeps the last slope (a chord step), and a step that leaves the bracket, or a
-    slope that is not positive, bisects the bracket instead (geometrically on a log lane). Superlinear (order 1.6) on a
-    smooth cell, one plain evaluation a step (a Newton step costs a JVP, 2–3 of them).
+    slope that is not positive, bisects the bracket instead (geometrically on a log
+    lane). Superlinear (order 1.6) on a smooth cell, one plain evaluation a step (a
+    Newton step costs a JVP, 2–3 of them).
     Returns (the next estimate, the last (φ, ψ, usable), the last slope, best iterate).
     """
     slack = 4 * jnp.finfo(x.dtype).eps * (jnp.abs(a) + jnp.abs(b))
