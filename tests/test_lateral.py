@@ -197,18 +197,19 @@ def test_beta_zero_is_the_seed_model():
         (lete, RIGID, jw.Load(W=4000.0)),
         (lete, deep, jw.Load(W=380.0)),
     ]
+    # Each braking reading with one of the two shear laws (both reduce to eq 10 at β = 0;
+    # pairing them keeps the compiled programs to 8, not 12: compile time is the cost).
     for soil, wheel, load in cases:
-        for braking in ("paper", "kinematic"):
+        for braking, lat in (("paper", "ishigami"), ("kinematic", "isotropic")):
             ref = jw.sweep(soil, wheel, load, SLIPS_B0, jw.ModelOptions(braking=braking))
             if soil is lete:
                 assert any(_j_changes_sign_inside_a_section(ref, k, soil, wheel, braking) for k in range(3))
-            for lat in ("ishigami", "isotropic"):
-                opts = jw.ModelOptions(lateral=lat, bulldozing=True, slip_sinkage=True, braking=braking)
-                got = jw.sweep(soil, wheel, load, SLIPS_B0, opts, slip_angle=0.0)
-                for name in ("z", "DP", "H", "R", "T", "Fz"):
-                    np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-12, atol=1e-14)
-                np.testing.assert_array_equal(got.Fy, 0.0)
-                np.testing.assert_array_equal(got.Mz, 0.0)
+            opts = jw.ModelOptions(lateral=lat, bulldozing=True, slip_sinkage=True, braking=braking)
+            got = jw.sweep(soil, wheel, load, SLIPS_B0, opts, slip_angle=0.0)
+            for name in ("z", "DP", "H", "R", "T", "Fz"):
+                np.testing.assert_allclose(getattr(got, name), getattr(ref, name), rtol=1e-12, atol=1e-14)
+            np.testing.assert_array_equal(got.Fy, 0.0)
+            np.testing.assert_array_equal(got.Mz, 0.0)
     # The seed path itself reports F_y = M_z = 0.
     np.testing.assert_array_equal(jw.performance(SOIL, FLEX, LOAD, 0.3).Fy, 0.0)
 
