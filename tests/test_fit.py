@@ -12,8 +12,6 @@ import warnings
 
 import numpy as np
 import pytest
-
-import jaxwheel as jw
 from jaxwheel.optimize import (
     FitOptions,
     IdentifiabilityWarning,
@@ -23,6 +21,8 @@ from jaxwheel.optimize import (
     synthetic_data,
     write_csv,
 )
+
+import jaxwheel as jw
 
 SLIPS8 = np.array([-0.6, -0.3, -0.1, 0.05, 0.2, 0.4, 0.6, 0.9])
 #: LM only, from the given start (the multi-start phase is tested once, in the flexible case).
@@ -363,9 +363,8 @@ def test_fits_share_one_compilation(flex, one_load):
 def test_levenberg_marquardt_matches_minpack():
     """The fit's LM (optimize._lm) finds MINPACK's minimiser (scipy's least_squares,
     method="lm") on a small nonlinear problem: a two-exponential decay, exact Jacobian."""
-    from scipy.optimize import least_squares
-
     from jaxwheel.optimize._lm import levenberg_marquardt
+    from scipy.optimize import least_squares
 
     t = np.linspace(0.0, 4.0, 25)
     rng = np.random.default_rng(3)

@@ -15,10 +15,10 @@ import warnings
 import jax
 import numpy as np
 import pytest
+from jaxwheel.optimize import EtaAtDrawbar, EtaAtSlip, MeanEtaOverBand
 from scipy import integrate
 
 import jaxwheel as jw
-from jaxwheel.optimize import EtaAtDrawbar, EtaAtSlip, MeanEtaOverBand
 
 SOIL = jw.paper_soil()
 LOAD = jw.Load(W=5.0 * 9.81)

@@ -15,8 +15,6 @@ import json
 
 import numpy as np
 import pytest
-
-import jaxwheel as jw
 from jaxwheel.optimize import (
     EtaAtDrawbar,
     EtaAtSlip,
@@ -26,6 +24,8 @@ from jaxwheel.optimize import (
     optimal_design,
     optimal_pressure,
 )
+
+import jaxwheel as jw
 
 BOUNDS = (1.0e3, 2.0e4)
 GRID = np.geomspace(*BOUNDS, 400)

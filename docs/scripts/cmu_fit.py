@@ -28,10 +28,10 @@ import jax
 jax.config.update("jax_enable_x64", True)
 
 import numpy as np  # noqa: E402
+from jaxwheel.optimize import fit_soil, read_csv  # noqa: E402
 
 import jaxwheel as jw  # noqa: E402
 from jaxwheel.apps.fit_summary import plot_fits, report  # noqa: E402
-from jaxwheel.optimize import fit_soil, read_csv  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(ROOT, "data", "cmu_smooth_wheel_beta0.csv")

@@ -31,11 +31,11 @@ jax.config.update("jax_enable_x64", True)
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 import optax  # noqa: E402
+from jaxwheel.optimize import _fit3d  # noqa: E402
+from jaxwheel.optimize._fit3d_inference import infer_3d  # noqa: E402
 
 import jaxwheel as jw  # noqa: E402
 from jaxwheel import optimize as opt  # noqa: E402
-from jaxwheel.optimize import _fit3d  # noqa: E402
-from jaxwheel.optimize._fit3d_inference import infer_3d  # noqa: E402
 
 WHEEL = jw.Wheel.rigid_wheel(0.116, 0.05)
 OPTIONS = opt.RECOMMENDED_OPTIONS_3D
