@@ -6,8 +6,9 @@ z_max = r (below the axle, θ_f ≤ 90°) for the seed model and z_max = D (the 
 buried to its top, θ_f ≤ 180°) for the 3-D model (``ModelOptions.lateral`` set), whose
 CMU rows at β = 90° sink deeper than r (:func:`sinkage_limit`). The
 unknown is the rut depth u = z − δ_t = (z_max − δ_t) x⁴ with x ∈ [0, 1], solved for x by
-:func:`jaxwheel.first_root_newton` (the default; :func:`jaxwheel.first_root` with
-``solver="illinois"``) and differentiated implicitly. Solving for u itself
+:func:`jaxwheel.first_root_secant` (the default; :func:`jaxwheel.first_root_newton` with
+``solver="newton"``, :func:`jaxwheel.first_root` with ``solver="illinois"``) and
+differentiated implicitly. Solving for u itself
 (not for z or θ_f) keeps the flat-section stress (k_c/L + k_φ) u^n exact when u is far
 below the resolution of z (stiff clays with small n give u ~ 1e-20 m); the x⁴ map makes
 the coarse scan fine near u = 0 and still covers the whole range up to z_max. As a
@@ -145,34 +146,16 @@ def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
     dtype = jnp.result_type(wheel.D)
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
     zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
-    if options.solver == "secant":
-        coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
-        return first_root_secant(
-            _dynamic_residual,
-            options,
-            options.scan_points,
-            options.secant_steps,
-            zero,
-            one,
-            args,
-            coarse,
-            options.secant_coarse_steps,
-        )
-    if options.solver == "newton":
-        # Quadrature by need: the scan and the first Newton steps at ``coarse_order``, the
+    if options.solver in ("secant", "newton"):
+        # Quadrature by need: the scan and the first steps at ``coarse_order``, the
         # polishing steps (and every reported force) at ``quad_order``.
         coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
-        return first_root_newton(
-            _dynamic_residual,
-            options,
-            options.scan_points,
-            options.newton_steps,
-            zero,
-            one,
-            args,
-            coarse,
-            options.coarse_steps,
-        )
+        find, steps, coarse_steps = {
+            "secant": (first_root_secant, options.secant_steps, options.secant_coarse_steps),
+            "newton": (first_root_newton, options.newton_steps, options.coarse_steps),
+        }[options.solver]
+        n_scan = options.scan_points
+        return find(_dynamic_residual, options, n_scan, steps, zero, one, args, coarse, coarse_steps)
     return first_root(_dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args)
 
 

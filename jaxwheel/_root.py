@@ -7,7 +7,9 @@ refine the root inside that cell, keeping it bracketed. On the smooth residuals 
 steps reach the root to rounding (bisection would need ~56: benchmarks/RESULTS.md).
 The cost is the same for every lane of a ``vmap`` (no data-dependent while loop;
 optimistix ``_solver/bisection.py`` for the idea). A lane without a sign change returns
-``found = False`` and the placeholder x = hi, never an exception.
+``found = False`` and the placeholder x = hi, never an exception. The staged finders
+:func:`first_root_secant` (the dynamic solve's default) and :func:`first_root_newton` keep
+the scan and refine with safeguarded secant or Newton steps, first on a cheaper residual.
 
 Backward: at the solution x*(args), g(x*, args) = 0, so dx*/dargs = −(∂g/∂x)⁻¹ ∂g/∂args.
 The VJP is λ = −x̄ / ∂g/∂x followed by the VJP of g with respect to ``args``; the
@@ -310,8 +312,10 @@ def first_root_newton(
     non-positive slope) bisects it, and every evaluation narrows the bracket, so the root
     stays the one in the first cell with a sign change. In the first cell, where the
     residual grows like a power of x − lo, the step is Newton on log(g − g(lo)) against
-    log(x − lo). Each step costs one forward-mode evaluation (about 1.2 plain ones) and
-    converges quadratically (docs/model.md, Solvers).
+    log(x − lo). Each step costs one forward-mode evaluation (for the dynamic residual
+    2.3× the transcendentals and 3.3× the flops of a plain one, which is why
+    :func:`first_root_secant` is the default there) and converges quadratically
+    (docs/model.md, Solvers).
 
     ``coarse``, if given, is passed to the residual instead of ``options`` for the scan
     and ``coarse_steps`` Newton steps (a cheaper residual, e.g. a lower quadrature order,
@@ -322,22 +326,6 @@ def first_root_newton(
     return _bracket_and_newton(
         residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps
     )
-
-
-def _first_root_newton_fwd(residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps):
-    x, found = _bracket_and_newton(
-        residual, options, scan_points, newton_steps, lo, hi, args, coarse, coarse_steps
-    )
-    return (x, found), (x, found, lo, hi, args)
-
-
-def _first_root_newton_bwd(
-    residual, options, scan_points, newton_steps, coarse, coarse_steps, saved, cotangents
-):
-    return _first_root_bwd(residual, options, scan_points, newton_steps, saved, cotangents)
-
-
-first_root_newton.defvjp(_first_root_newton_fwd, _first_root_newton_bwd)
 
 
 @functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3, 7, 8))
@@ -369,17 +357,20 @@ def first_root_secant(
     )
 
 
-def _first_root_secant_fwd(residual, options, scan_points, secant_steps, lo, hi, args, coarse, coarse_steps):
-    x, found = _bracket_and_secant(
-        residual, options, scan_points, secant_steps, lo, hi, args, coarse, coarse_steps
-    )
-    return (x, found), (x, found, lo, hi, args)
+def _staged_vjp(stages):
+    """(fwd, bwd) of a staged root finder ``stages(residual, options, scan_points, steps,
+    lo, hi, args, coarse, coarse_steps)``: its forward pass, and the implicit VJP of
+    :func:`first_root` (the iterations are never differentiated)."""
+
+    def fwd(residual, options, scan_points, steps, lo, hi, args, coarse, coarse_steps):
+        x, found = stages(residual, options, scan_points, steps, lo, hi, args, coarse, coarse_steps)
+        return (x, found), (x, found, lo, hi, args)
+
+    def bwd(residual, options, scan_points, steps, coarse, coarse_steps, saved, cotangents):
+        return _first_root_bwd(residual, options, scan_points, steps, saved, cotangents)
+
+    return fwd, bwd
 
 
-def _first_root_secant_bwd(
-    residual, options, scan_points, secant_steps, coarse, coarse_steps, saved, cotangents
-):
-    return _first_root_bwd(residual, options, scan_points, secant_steps, saved, cotangents)
-
-
-first_root_secant.defvjp(_first_root_secant_fwd, _first_root_secant_bwd)
+first_root_newton.defvjp(*_staged_vjp(_bracket_and_newton))
+first_root_secant.defvjp(*_staged_vjp(_bracket_and_secant))
