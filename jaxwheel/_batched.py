@@ -191,8 +191,9 @@ def sweep(
 
     The designs (leading axes of ``soil``, ``wheel``, ``load``, broadcast together) are
     solved statically once each; the result has shape ``batch_shape + (len(slip),)``.
-    ``chunk_size`` evaluates the design × slip points in chunks (bounded memory for
-    10⁶ points and more). One compilation per shape, dtype and options. ``slip_angle``
+    ``chunk_size`` evaluates the design × slip points, and the static solves of the
+    designs, in chunks of that many (bounded memory: 10⁶ points peak at about 1 GB with
+    ``chunk_size=1000``, benchmarks/RESULTS.md). One compilation per shape, dtype and options. ``slip_angle``
     [rad] is a scalar or a vector the length of ``slip`` (one β per slip point).
 
     >>> import numpy as np, jaxwheel as jw
