@@ -31,14 +31,15 @@ from ._options import ModelOptions
 from ._quadrature import section_nodes
 from ._soil import Soil
 from ._stress import ContactGeometry
+from ._trig import cos, sin, tan
 from ._wheel import Wheel
 
 
 def bulldozing_coefficients(phi: jax.Array) -> tuple[jax.Array, jax.Array]:
     """(D_1, D_2) [-] of Hegedus' bulldozing resistance."""
     x_c = math.pi / 4 - phi / 2
-    cot_x = 1.0 / jnp.tan(x_c)
-    return cot_x + jnp.tan(x_c + phi), cot_x + cot_x**2 * jnp.tan(phi)
+    cot_x = 1.0 / tan(x_c)
+    return cot_x + tan(x_c + phi), cot_x + cot_x**2 * tan(phi)
 
 
 def bulldozing_force(
@@ -48,10 +49,10 @@ def bulldozing_force(
     :func:`jaxwheel._lateral.slip_kinematics`)."""
     r = wheel.r
     theta, w = section_nodes(g.theta_rear, g.theta_f, options.quad_order)
-    h = r * 2.0 * jnp.sin(0.5 * (g.theta_f + theta)) * jnp.sin(0.5 * (g.theta_f - theta))
+    h = r * 2.0 * sin(0.5 * (g.theta_f + theta)) * sin(0.5 * (g.theta_f - theta))
     h = safe_pow(h, 1.0)  # depth ≥ 0
     d1, d2 = bulldozing_coefficients(soil.phi)
     r_b = d1 * (soil.c * h + d2 * soil.gamma * h**2 / 2.0)
     m = shear_mobilisation(shear_radius(wheel) * c_y * (g.theta_f - theta), soil.k)  # j_y of the rim
-    dens = r_b * (r - h * jnp.cos(theta)) * m
-    return jnp.sum(w * dens), jnp.sum(w * dens * r * jnp.sin(theta))
+    dens = r_b * (r - h * cos(theta)) * m
+    return jnp.sum(w * dens), jnp.sum(w * dens * r * sin(theta))

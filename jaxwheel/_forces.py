@@ -44,6 +44,7 @@ from ._stress import (
     shear_stress,
     sigma_flat,
 )
+from ._trig import cos, sin, tan
 from ._wheel import Wheel
 
 
@@ -116,7 +117,7 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
     stress = [section_stress(c, nodes[c][0], g, soil, wheel, options) for c in arc_codes]
     sigma = jnp.concatenate([sj[0] for sj in stress])
     taus = shear(False, theta, sigma, jnp.concatenate([sj[1] for sj in stress]), soil)
-    s, c = jnp.sin(theta), jnp.cos(theta)
+    s, c = sin(theta), cos(theta)
     n_rear = nodes[REAR_ARC][0].shape[0]  # rear nodes first, then the front arc's
     out = {}
     for key, f in (("fz", taus[0] * s + sigma * c), ("hx", taus[0] * c), ("sx", sigma * s), ("ts", taus[0])):
@@ -127,8 +128,8 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
     sig_t = sigma_flat(g, soil, wheel)  # uniform over the flat
     _, j_t = section_stress(FLAT, theta_t, g, soil, wheel, options)
     taus_t = shear(True, theta_t, jnp.broadcast_to(sig_t, theta_t.shape), j_t, soil)
-    sec2 = w_t / jnp.cos(theta_t) ** 2
-    tan_t = jnp.tan(theta_t)
+    sec2 = w_t / cos(theta_t) ** 2
+    tan_t = tan(theta_t)
     # The flat's normal-stress moment about the axle, ∫σ_t tanθ/cos²θ dθ over [−θ_t, θ_t], is
     # σ_t [tan²θ/2] = 0 exactly (σ_t uniform): taken as 0, not as its Gauss sum, whose
     # rounding residue ~ε σ_t tan²θ_t was the largest float32 error of T (docs/model.md).
@@ -174,7 +175,7 @@ def flexing_resistance(wheel: Wheel, theta_t: jax.Array, delta_t: jax.Array) -> 
     """R_w [N] (eq 16, Wong's form; θ_t in degrees where printed so, 0 for rigid)."""
     theta_deg = theta_t * (180.0 / math.pi)
     eps = 1.0 - jnp.exp(-wheel.k_e * delta_t / wheel.h)
-    num = 3.581 * wheel.b * wheel.D**2 * wheel.P_w * eps * (0.0349 * theta_deg - jnp.sin(2.0 * theta_t))
+    num = 3.581 * wheel.b * wheel.D**2 * wheel.P_w * eps * (0.0349 * theta_deg - sin(2.0 * theta_t))
     den = theta_deg * (wheel.D - 2.0 * delta_t)
     if wheel.rigid:
         return jnp.zeros_like(theta_t)

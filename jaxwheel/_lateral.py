@@ -44,6 +44,7 @@ from ._options import ModelOptions
 from ._pytree import pytree_dataclass
 from ._soil import Soil
 from ._stress import ContactGeometry
+from ._trig import cos, sin, tan
 from ._wheel import Wheel
 
 
@@ -65,7 +66,7 @@ class LateralForces:
 def slip_kinematics(slip: jax.Array, beta: jax.Array, options: ModelOptions):
     """(a, c_x, c_y) of the wheel-frame shear displacement (module docstring)."""
     one = jnp.ones_like(slip)
-    cb, sb = jnp.cos(beta), jnp.sin(beta)
+    cb, sb = cos(beta), sin(beta)
     drive = (one, (1.0 - slip) * cb, (1.0 - slip) * sb)
     if options.braking == "paper":
         return drive
@@ -79,7 +80,7 @@ def displacement_arc(theta, g: ContactGeometry, wheel: Wheel, kin) -> tuple[jax.
     d_theta = g.theta_f - theta
     r_s = shear_radius(wheel)
     return (
-        r_s * (a * d_theta - c_x * (jnp.sin(g.theta_f) - jnp.sin(theta))),
+        r_s * (a * d_theta - c_x * (sin(g.theta_f) - sin(theta))),
         r_s * c_y * d_theta,
     )
 
@@ -88,13 +89,13 @@ def displacement_flat(theta, g: ContactGeometry, wheel: Wheel, kin) -> tuple[jax
     """(j_x, j_y) [m] on the flat section: the arc's value at θ_t plus the slide along it."""
     a, c_x, c_y = kin
     jx_t, jy_t = displacement_arc(g.theta_t, g, wheel, kin)
-    d = wheel.r * jnp.sin(g.theta_t) - (wheel.r - g.delta_t) * jnp.tan(theta)
+    d = wheel.r * sin(g.theta_t) - (wheel.r - g.delta_t) * tan(theta)
     return jx_t + (a - c_x) * d, jy_t + c_y * d
 
 
 def shear_stresses(sigma, j_x, j_y, soil: Soil, options: ModelOptions) -> tuple[jax.Array, jax.Array]:
     """(τ_x, τ_y) [Pa] by the law ``options.lateral`` (module docstring)."""
-    tau_max = soil.c + sigma * jnp.tan(soil.phi)
+    tau_max = soil.c + sigma * tan(soil.phi)
     if options.lateral == "isotropic":
         jn2 = j_x**2 + j_y**2
         pos = jn2 > 0

@@ -22,7 +22,10 @@ def safe_pow(x: ArrayLike, p: ArrayLike) -> jax.Array:
     x = jnp.asarray(x)
     positive = x > 0
     x_safe = jnp.where(positive, x, jnp.ones_like(x))
-    return jnp.where(positive, x_safe**p, jnp.zeros_like(x))
+    # exp(p log x), not x**p: XLA's CPU pow costs as much as three exps (a libm call),
+    # and this form's derivatives are y·p/x and y·log x, with no second pow. Its
+    # rounding error grows like |p log x| ε, ≤ 50 ε for the depths this model meets.
+    return jnp.where(positive, jnp.exp(p * jnp.log(x_safe)), jnp.zeros_like(x))
 
 
 def safe_div(num: ArrayLike, den: ArrayLike, fill: ArrayLike = 0.0) -> jax.Array:

@@ -48,6 +48,7 @@ from ._stress import (
     ContactGeometry,
     contact_sections,
 )
+from ._trig import cos, sin, tan
 from ._wheel import Wheel
 
 #: Newton steps of the arc zeros (monotone, quadratic once near a simple zero).
@@ -67,7 +68,7 @@ def _j_arc_over_r(theta, g: ContactGeometry, rates):
     """j_arc / r_s (eq 11), with sin θ_f − sin θ free of cancellation."""
     alpha, beta = rates
     tf = g.theta_f
-    return alpha * (tf - theta) - beta * 2.0 * jnp.cos(0.5 * (tf + theta)) * jnp.sin(0.5 * (tf - theta))
+    return alpha * (tf - theta) - beta * 2.0 * cos(0.5 * (tf + theta)) * sin(0.5 * (tf - theta))
 
 
 def _newton(f, slope, start, lo, hi, sign):
@@ -96,8 +97,8 @@ def front_shear_reversal(g: ContactGeometry, rates) -> tuple[jax.Array, jax.Arra
     def f(th):
         return _j_arc_over_r(th, g, rates)
 
-    reverses = (beta > alpha) & (alpha > beta * jnp.cos(tf)) & (f(tt) < 0) & (tf > tt)
-    theta_j = _newton(f, lambda th: beta * jnp.cos(th) - alpha, tt, tt, tf, 1.0)
+    reverses = (beta > alpha) & (alpha > beta * cos(tf)) & (f(tt) < 0) & (tf > tt)
+    theta_j = _newton(f, lambda th: beta * cos(th) - alpha, tt, tt, tf, 1.0)
     return jnp.where(reverses, theta_j, tf), reverses
 
 
@@ -124,7 +125,7 @@ def rear_shear_reversals(g: ContactGeometry, rates) -> tuple[jax.Array, jax.Arra
     rises = brakes & (f(hi) > 0) & (f_min < 0)
     ends = jnp.stack([lo, hi])
     bounds = (jnp.stack([lo, t_min]), jnp.stack([t_min, hi]))
-    zeros = _newton(f, lambda th: beta * jnp.cos(th) - alpha, ends, *bounds, jnp.array([-1.0, 1.0]))
+    zeros = _newton(f, lambda th: beta * cos(th) - alpha, ends, *bounds, jnp.array([-1.0, 1.0]))
     q1 = jnp.where(falls, zeros[0], jnp.where(rises, zeros[1], hi))
     q2 = jnp.where(falls & rises, zeros[1], hi)
     return q1, q2
@@ -143,8 +144,8 @@ def flat_shear_reversal(g: ContactGeometry, wheel: Wheel, rates) -> jax.Array:
     m = alpha - beta
     j_t = shear_radius(wheel) * _j_arc_over_r(tt, g, rates)  # eq 11 at θ_t
     lever = r - g.delta_t
-    reverses = (m < 0) & (j_t > 0) & (j_t + m * (r * jnp.sin(tt) + lever * jnp.tan(tt)) < 0)
-    theta_0 = jnp.arctan((j_t + m * r * jnp.sin(tt)) / jnp.where(reverses, m * lever, 1.0))
+    reverses = (m < 0) & (j_t > 0) & (j_t + m * (r * sin(tt) + lever * tan(tt)) < 0)
+    theta_0 = jnp.arctan((j_t + m * r * sin(tt)) / jnp.where(reverses, m * lever, 1.0))
     return jnp.where(reverses, jnp.clip(theta_0, -tt, tt), tt)
 
 

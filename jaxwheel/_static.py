@@ -38,6 +38,7 @@ from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._root import first_root
 from ._soil import Soil
+from ._trig import sin
 from ._wheel import Wheel
 
 #: Deflection angle below which the wheel counts as rigid (Sec 3.1) [rad].
@@ -105,8 +106,8 @@ def flat_patch(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> tuple[jax.Array,
     l_t = 2r sin θ_t, z0 = (P_w / (k_c/L + k_φ))^{1/n} with L = min(l_t, b).
     """
     r = wheel.r
-    delta_t = 2.0 * r * jnp.sin(0.5 * theta_t) ** 2
-    l_t = 2.0 * r * jnp.sin(theta_t)
+    delta_t = 2.0 * r * sin(0.5 * theta_t) ** 2
+    l_t = 2.0 * r * sin(theta_t)
     L = flat_length_scale(wheel, l_t)
     z0 = safe_pow(safe_div(wheel.P_w, bekker_modulus(soil, L)), 1.0 / soil.n)
     return delta_t, l_t, z0

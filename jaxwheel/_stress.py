@@ -33,6 +33,7 @@ from ._numerics import safe_div, safe_pow, safe_sqrt, shear_mobilisation
 from ._options import ModelOptions
 from ._pytree import pytree_dataclass
 from ._soil import Soil
+from ._trig import cos, sin, tan
 from ._wheel import Wheel
 
 
@@ -104,7 +105,7 @@ def contact_geometry(z_flat: jax.Array, soil: Soil, wheel: Wheel, static, slip) 
 
 def _cos_difference(a, b):
     """cos a − cos b = 2 sin((a+b)/2) sin((b−a)/2), free of cancellation for a ≈ b."""
-    return 2.0 * jnp.sin(0.5 * (a + b)) * jnp.sin(0.5 * (b - a))
+    return 2.0 * sin(0.5 * (a + b)) * sin(0.5 * (b - a))
 
 
 def peak_stress(soil: Soil, wheel: Wheel) -> jax.Array:
@@ -126,7 +127,7 @@ def sigma_rear(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array
     """
     span = safe_div(g.theta_f - g.theta_m, g.theta_m - g.theta_r)
     d = (theta - g.theta_r) * span  # θ_f minus the angle whose σ_f this point takes
-    cos_diff = 2.0 * jnp.sin(g.theta_f - 0.5 * d) * jnp.sin(0.5 * d)
+    cos_diff = 2.0 * sin(g.theta_f - 0.5 * d) * sin(0.5 * d)
     return peak_stress(soil, wheel) * safe_pow(cos_diff, soil.n)
 
 
@@ -152,10 +153,10 @@ def _arc_displacement(h, g: ContactGeometry, wheel: Wheel, options: ModelOptions
     """
     r = shear_radius(wheel)
     s = g.slip
-    sin_h = jnp.sin(h)
+    sin_h = sin(h)
     d_theta = 2.0 * h
-    d_sin = 2.0 * jnp.cos(g.theta_f - h) * sin_h
-    base = 2.0 * _h_minus_sin(h) + 4.0 * sin_h * jnp.sin(0.5 * (g.theta_f - h)) ** 2
+    d_sin = 2.0 * cos(g.theta_f - h) * sin_h
+    base = 2.0 * _h_minus_sin(h) + 4.0 * sin_h * sin(0.5 * (g.theta_f - h)) ** 2
     j_paper = r * (base + s * d_sin)
     if options.braking == "paper":
         return j_paper
@@ -172,14 +173,14 @@ def _h_minus_sin(h):
     for k in range(9, 1, -1):  # 1 − h²/(4·5)(1 − h²/(6·7)(… (1 − h²/(18·19))))
         series = 1.0 - h2 / (2.0 * k * (2.0 * k + 1.0)) * series
     small = jnp.abs(h) < 1.0
-    return jnp.where(small, h * h2 / 6.0 * series, h - jnp.sin(h))
+    return jnp.where(small, h * h2 / 6.0 * series, h - sin(h))
 
 
 def shear_displacement_flat(theta, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
     """j(θ) [m] on the flat section (eq 12): j(θ_t) plus the slip of the tread along it."""
     r = wheel.r
     j_t = _arc_displacement(_front_half_span(g, wheel), g, wheel, options)
-    return j_t + g.slip * (r * jnp.sin(g.theta_t) - (r - g.delta_t) * jnp.tan(theta))
+    return j_t + g.slip * (r * sin(g.theta_t) - (r - g.delta_t) * tan(theta))
 
 
 def _front_half_span(g: ContactGeometry, wheel: Wheel) -> jax.Array:
@@ -190,13 +191,13 @@ def _front_half_span(g: ContactGeometry, wheel: Wheel) -> jax.Array:
     Where the front arc is short (a deep flat section) θ_f − θ_t would keep only the
     digits its two nearly equal operands do not share, and j(θ_t) carries the whole flat.
     """
-    den = 2.0 * wheel.r * jnp.sin(0.5 * (g.theta_f + g.theta_t))
+    den = 2.0 * wheel.r * sin(0.5 * (g.theta_f + g.theta_t))
     return jnp.arcsin(jnp.clip(safe_div(g.z_flat, den), 0.0, 1.0))
 
 
 def shear_stress(sigma, j, soil: Soil) -> jax.Array:
     """τ = sign(j)(c + σ tan φ)(1 − exp(−|j|/k)) [Pa] (eq 10, odd in j)."""
-    return (soil.c + sigma * jnp.tan(soil.phi)) * shear_mobilisation(j, soil.k)
+    return (soil.c + sigma * tan(soil.phi)) * shear_mobilisation(j, soil.k)
 
 
 #: Section codes, in θ order from the rear end of contact to θ_f (Table 1).
