@@ -23,6 +23,8 @@ from ._bekker import bekker_modulus as bekker_modulus
 from ._bulldozing import bulldozing_force as bulldozing_force
 from ._cache import cached_call as cached_call
 from ._cache import enable_compilation_cache as enable_compilation_cache
+from ._compile import compiler_options as compiler_options
+from ._compile import jit as jit
 from ._dynamic import Performance as Performance
 from ._dynamic import solve_dynamic as solve_dynamic
 from ._forces import SectionForces as SectionForces

@@ -23,6 +23,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
+from ._compile import jit
 from ._dynamic import Performance, solve_dynamic
 from ._inputs import (
     SLIP_ANGLE_RANGE,
@@ -64,14 +65,14 @@ def _with_masked_static(out: Performance) -> Performance:
     return dataclasses.replace(out, static=out.static.masked())
 
 
-@jax.jit(static_argnames=("options",))
+@jit(static_argnames=("options",))
 def _static_core(soil, wheel, load, options):
     (soil, wheel, load), shape = _flatten_batch((soil, wheel, load))
     out = jax.vmap(lambda s, w, l: solve_static(s, w, l, options).masked())(soil, wheel, load)
     return _unflatten(out, shape)
 
 
-@jax.jit(static_argnames=("options", "chunk_size"))
+@jit(static_argnames=("options", "chunk_size"))
 def _performance_core(soil, wheel, load, slip, beta, options, chunk_size):
     (soil, wheel, load, slip, beta), shape = _flatten_batch((soil, wheel, load, slip, beta))
 
@@ -84,7 +85,7 @@ def _performance_core(soil, wheel, load, slip, beta, options, chunk_size):
     return _unflatten(out, shape)
 
 
-@jax.jit(static_argnames=("options", "chunk_size"))
+@jit(static_argnames=("options", "chunk_size"))
 def _sweep_core(soil, wheel, load, slip, beta, options, chunk_size):
     (soil, wheel, load), shape = _flatten_batch((soil, wheel, load))
     # The static solve is chunked too (chunk_size designs at a time): its 256-point scans,

@@ -165,9 +165,11 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     def program(*xs):
         return fn(*xs, **static)
 
+    from ._compile import jit
+
     program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
     hits = _XLA_CACHE_HITS[0]
-    compiled = jax.jit(program).lower(*args).compile()
+    compiled = jit(program).lower(*args).compile()
     return compiled, _XLA_CACHE_HITS[0] == hits
 
 

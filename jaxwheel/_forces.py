@@ -27,20 +27,22 @@ import math
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ._numerics import safe_div
 from ._options import ModelOptions
 from ._pytree import pytree_dataclass
-from ._quadrature import section_nodes
+from ._quadrature import gauss_legendre
 from ._rows import quadrature_rows, shear_rates
 from ._soil import Soil
 from ._stress import (
     FLAT,
-    FRONT_BEFORE_PEAK,
-    FRONT_BEYOND_PEAK,
     REAR_ARC,
     ContactGeometry,
+    arc_normal_stress,
+    arc_stress_coefficients,
     section_stress,
+    shear_displacement_arc,
     shear_stress,
     sigma_flat,
 )
@@ -80,16 +82,34 @@ class SectionForces:
         return self.T_front + self.T_flat + self.T_rear
 
 
-def _row_nodes(g, wheel, options, rates):
-    """Nodes and weights of every quadrature row (:func:`quadrature_rows`), grouped by
-    section code: {code: (θ, w)}, the rows of that code concatenated (1-D arrays)."""
-    groups: dict[int, list] = {}
-    for code, lo, hi, end, order in quadrature_rows(g, wheel, rates, options.quad_order):
-        groups.setdefault(code, []).append(section_nodes(lo, hi, order, end))
-    return {
-        c: (jnp.concatenate([p[0] for p in ps]), jnp.concatenate([p[1] for p in ps]))
-        for c, ps in groups.items()
-    }
+def _block_nodes(rows, order: int, dtype):
+    """Nodes θ and weights w, shape (rows, order), of rows of one Gauss–Legendre order.
+
+    Row by row these are :func:`jaxwheel._quadrature.section_nodes` (the same values,
+    bitwise): θ = O + S·U and w = (b − a)·V with origin O, signed span S and the constant
+    node pattern U, V of the row's clustering (U = u, V = w_GL plain; U = u², V = 2u w_GL
+    clustered, O = b and S = −(b − a) at the upper end). The limits are stacked per
+    lane and broadcast against the constant pattern: no node array is concatenated.
+    """
+    u, wq = gauss_legendre(order)
+    pattern_u, pattern_w, origin, span, length = [], [], [], [], []
+    for _code, lo, hi, end, _order in rows:
+        length.append(hi - lo)
+        pattern_u.append(u if end is None else u**2)
+        pattern_w.append(wq if end is None else 2.0 * u * wq)
+        origin.append(hi if end == "b" else lo)
+        span.append(-(hi - lo) if end == "b" else hi - lo)
+    as_column = lambda xs: jnp.stack(xs)[:, None]  # noqa: E731
+    theta = as_column(origin) + as_column(span) * jnp.asarray(np.stack(pattern_u), dtype)
+    return theta, as_column(length) * jnp.asarray(np.stack(pattern_w), dtype)
+
+
+def _row_blocks(rows):
+    """The rows grouped into blocks of one kind (flat or arc) and one order, in row order."""
+    blocks: dict[tuple[bool, int], list] = {}
+    for row in rows:
+        blocks.setdefault((row[0] == FLAT, row[4]), []).append(row)
+    return blocks
 
 
 def seed_shear(on_flat, theta, sigma, j, soil):
@@ -103,40 +123,58 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
 
     ``shear(on_flat, θ, σ, j, soil)`` gives the shear stresses at the nodes of the arcs
     (``on_flat`` False) or of the flat: (τ,) for the seed model, (τ_x, τ_y) for the 3-D
-    wheel, whose τ_y adds the lateral integrals. σ and j (eq 11 on the arcs, 12 on the
-    flat) come from :func:`section_stress`, once per section code; τ and the sums are one
-    batch over all arc rows (keeps the traced graph small). Returns, for the front and
-    the rear arc, ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ; on the flat ∫τ/cos²θ and
-    ∫σ_t tanθ/cos²θ, and σ_t; with τ_y also ∫τ_y, ∫τ_y sinθ (both arcs) and
-    ∫τ_y/cos²θ, ∫τ_y tanθ/cos²θ (flat).
+    wheel, whose τ_y adds the lateral integrals. σ is :func:`arc_normal_stress` on the
+    arcs (both laws of eq 5 in one formula) and σ_t on the flat; j is eq 11 on the arcs
+    and eq 12 on the flat. Rows of one kind and order are one block of shape
+    (rows, order) (:func:`_block_nodes`), so the traced graph has one stress chain per
+    block (three at most) and never concatenates node arrays: XLA fuses each chain into
+    a few passes, where concatenated rows materialised every intermediate (the
+    evaluation was memory-bound; benchmarks/RESULTS.md, "Fusion"). Returns, for the
+    front and the rear arc, ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ; on the flat
+    ∫τ/cos²θ and ∫σ_t tanθ/cos²θ, and σ_t; with τ_y also ∫τ_y, ∫τ_y sinθ (both arcs)
+    and ∫τ_y/cos²θ, ∫τ_y tanθ/cos²θ (flat).
     """
-    nodes = _row_nodes(g, wheel, options, rates)
-    arc_codes = (REAR_ARC, FRONT_BEFORE_PEAK, FRONT_BEYOND_PEAK)
-    theta = jnp.concatenate([nodes[c][0] for c in arc_codes])
-    w = jnp.concatenate([nodes[c][1] for c in arc_codes])
-    stress = [section_stress(c, nodes[c][0], g, soil, wheel, options) for c in arc_codes]
-    sigma = jnp.concatenate([sj[0] for sj in stress])
-    taus = shear(False, theta, sigma, jnp.concatenate([sj[1] for sj in stress]), soil)
-    s, c = sin(theta), cos(theta)
-    n_rear = nodes[REAR_ARC][0].shape[0]  # rear nodes first, then the front arc's
-    out = {}
-    for key, f in (("fz", taus[0] * s + sigma * c), ("hx", taus[0] * c), ("sx", sigma * s), ("ts", taus[0])):
-        wf = w * f
-        out[key + "_rear"], out[key + "_front"] = jnp.sum(wf[:n_rear]), jnp.sum(wf[n_rear:])
-    # Flat section: x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
-    theta_t, w_t = nodes[FLAT]
+    rows = quadrature_rows(g, wheel, rates, options.quad_order)
+    dtype = jnp.result_type(g.theta_f)
     sig_t = sigma_flat(g, soil, wheel)  # uniform over the flat
-    _, j_t = section_stress(FLAT, theta_t, g, soil, wheel, options)
-    taus_t = shear(True, theta_t, jnp.broadcast_to(sig_t, theta_t.shape), j_t, soil)
-    sec2 = w_t / cos(theta_t) ** 2
-    tan_t = tan(theta_t)
+    zero = jnp.zeros_like(sig_t)
+    keys = ("fz", "hx", "sx", "ts")
+    out = {k + side: zero for k in keys for side in ("_rear", "_front")}
+    lat = dict(fy=zero, mz=zero, flat_fy=zero, flat_mz=zero)
+    flat_shear = zero
+    for (on_flat, order), block in _row_blocks(rows).items():
+        theta, w = _block_nodes(block, order, dtype)
+        if on_flat:
+            # x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
+            _, j = section_stress(FLAT, theta, g, soil, wheel, options)
+            taus = shear(True, theta, jnp.broadcast_to(sig_t, theta.shape), j, soil)
+            sec2 = w / cos(theta) ** 2
+            flat_shear = flat_shear + jnp.sum(sec2 * taus[0])
+            if len(taus) > 1:  # lateral shear (3-D wheel)
+                lat["flat_fy"] = lat["flat_fy"] + jnp.sum(sec2 * taus[1])
+                lat["flat_mz"] = lat["flat_mz"] + jnp.sum(sec2 * taus[1] * tan(theta))
+            continue
+        coeffs = [arc_stress_coefficients(row[0], g) for row in block]
+        centre, scale = (jnp.stack([c[i] for c in coeffs])[:, None] for i in (0, 1))
+        sigma = arc_normal_stress(theta, centre, scale, g, soil, wheel)
+        taus = shear(False, theta, sigma, shear_displacement_arc(theta, g, wheel, options), soil)
+        s, c = sin(theta), cos(theta)
+        rear = np.array([row[0] == REAR_ARC for row in block])
+        for key, f in zip(keys, (taus[0] * s + sigma * c, taus[0] * c, sigma * s, taus[0]), strict=True):
+            per_row = jnp.sum(w * f, axis=-1)
+            if rear.any():
+                out[key + "_rear"] = out[key + "_rear"] + jnp.sum(per_row[np.flatnonzero(rear)])
+            if not rear.all():
+                out[key + "_front"] = out[key + "_front"] + jnp.sum(per_row[np.flatnonzero(~rear)])
+        if len(taus) > 1:
+            lat["fy"] = lat["fy"] + jnp.sum(w * taus[1])
+            lat["mz"] = lat["mz"] + jnp.sum(w * taus[1] * s)
     # The flat's normal-stress moment about the axle, ∫σ_t tanθ/cos²θ dθ over [−θ_t, θ_t], is
     # σ_t [tan²θ/2] = 0 exactly (σ_t uniform): taken as 0, not as its Gauss sum, whose
     # rounding residue ~ε σ_t tan²θ_t was the largest float32 error of T (docs/model.md).
-    out.update(flat_shear=jnp.sum(sec2 * taus_t[0]), flat_moment=jnp.zeros_like(sig_t), sig_t=sig_t)
-    if len(taus) > 1:  # lateral shear (3-D wheel)
-        out.update(fy=jnp.sum(w * taus[1]), mz=jnp.sum(w * taus[1] * s))
-        out.update(flat_fy=jnp.sum(sec2 * taus_t[1]), flat_mz=jnp.sum(sec2 * taus_t[1] * tan_t))
+    out.update(flat_shear=flat_shear, flat_moment=zero, sig_t=sig_t)
+    if shear is not seed_shear:
+        out.update(lat)
     return out
 
 

@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
 from ._batched import performance
+from ._compile import jit
 from ._dynamic import Performance
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
@@ -92,7 +92,7 @@ def _sample(pieces: list[tuple[int, float, float]], n_points: int) -> tuple[np.n
     return np.concatenate(thetas), np.concatenate(codes)
 
 
-@jax.jit(static_argnames=("options",))
+@jit(static_argnames=("options",))
 def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     """σ, τ, j at angles θ with section codes (see :data:`SECTION_NAMES`)."""
     g = contact_geometry(z_flat, soil, wheel, static, slip)
@@ -103,7 +103,7 @@ def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     return sigma, shear_stress(sigma, j, soil), j
 
 
-_geometry = jax.jit(contact_geometry)
+_geometry = jit(contact_geometry)
 
 
 def _scalar(x) -> float:

@@ -103,32 +103,45 @@ def contact_geometry(z_flat: jax.Array, soil: Soil, wheel: Wheel, static, slip) 
     )
 
 
-def _cos_difference(a, b):
-    """cos a − cos b = 2 sin((a+b)/2) sin((b−a)/2), free of cancellation for a ≈ b."""
-    return 2.0 * sin(0.5 * (a + b)) * sin(0.5 * (b - a))
-
-
 def peak_stress(soil: Soil, wheel: Wheel) -> jax.Array:
     """σ_m = r^n (k_c/b + k_φ) [Pa] (eq 5)."""
     return wheel.r**soil.n * bekker_modulus(soil, wheel.b)
 
 
+def arc_normal_stress(theta, centre, scale, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
+    """σ [Pa] on the arcs, both laws of eq 5 in one: σ_m (cos θ_e − cos θ_f)^n at the angle
+    θ_e = θ_f − d, d = (θ − centre)·scale (:func:`arc_stress_coefficients`).
+
+    cos θ_e − cos θ_f = 2 sin(θ_f − d/2) sin(d/2) is written with d itself (forming θ_e
+    and subtracting θ_f again would lose d's digits where d is small: at θ_f for σ_f,
+    at θ_r for σ_r). ``centre`` and ``scale`` broadcast against θ, so the force integrals
+    evaluate the rows of both laws as one block (:func:`jaxwheel._forces.contact_integrals`).
+    """
+    d = (theta - centre) * scale  # θ_f minus the angle whose σ_f this point takes
+    cos_diff = 2.0 * sin(g.theta_f - 0.5 * d) * sin(0.5 * d)
+    return peak_stress(soil, wheel) * safe_pow(cos_diff, soil.n)
+
+
+def arc_stress_coefficients(code: int, g: ContactGeometry) -> tuple[jax.Array, jax.Array]:
+    """(centre, scale) of :func:`arc_normal_stress` for arc section ``code``.
+
+    σ_f beyond the peak: d = θ_f − θ, i.e. (θ_f, −1). σ_r before it and on the rear arc
+    (Wong–Reece): d = (θ − θ_r)(θ_f − θ_m)/(θ_m − θ_r), i.e. (θ_r, that ratio).
+    """
+    if code == FRONT_BEYOND_PEAK:
+        return g.theta_f, -jnp.ones_like(g.theta_f)
+    return g.theta_r, safe_div(g.theta_f - g.theta_m, g.theta_m - g.theta_r)
+
+
 def sigma_front(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
-    """σ_f(θ) [Pa], the stress ahead of the peak (eq 5)."""
-    return peak_stress(soil, wheel) * safe_pow(_cos_difference(theta, g.theta_f), soil.n)
+    """σ_f(θ) = σ_m (cos θ − cos θ_f)^n [Pa], the stress ahead of the peak (eq 5)."""
+    return arc_normal_stress(theta, *arc_stress_coefficients(FRONT_BEYOND_PEAK, g), g, soil, wheel)
 
 
 def sigma_rear(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
-    """σ_r(θ) [Pa], the stress behind the peak, Wong–Reece form (eq 5 with its sign).
-
-    The point takes the σ_f of the angle θ_e = θ_f − d, d = (θ − θ_r)(θ_f − θ_m)/(θ_m − θ_r);
-    cos θ_e − cos θ_f = 2 sin(θ_f − d/2) sin(d/2) is written with d itself (forming θ_e
-    and subtracting θ_f again would lose d's digits near θ_r, where d is small).
-    """
-    span = safe_div(g.theta_f - g.theta_m, g.theta_m - g.theta_r)
-    d = (theta - g.theta_r) * span  # θ_f minus the angle whose σ_f this point takes
-    cos_diff = 2.0 * sin(g.theta_f - 0.5 * d) * sin(0.5 * d)
-    return peak_stress(soil, wheel) * safe_pow(cos_diff, soil.n)
+    """σ_r(θ) [Pa], the stress behind the peak, Wong–Reece form (eq 5 with its sign): the
+    σ_f of the angle θ_f − (θ − θ_r)(θ_f − θ_m)/(θ_m − θ_r) (:func:`arc_normal_stress`)."""
+    return arc_normal_stress(theta, *arc_stress_coefficients(REAR_ARC, g), g, soil, wheel)
 
 
 def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:

@@ -15,13 +15,12 @@ gradient moved by 4e-12 relative, against outputs held to 1e-12.
 
 from __future__ import annotations
 
-import functools
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
 
+import jaxwheel as jw
 from jaxwheel import cached_call
 
 from ._constraints import admissible, penalty
@@ -40,7 +39,7 @@ def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
     return -merit, (ev, admissible(ev))
 
 
-@functools.partial(jax.jit, static_argnames=("options", "optimizer"))
+@jw.jit(static_argnames=("options", "optimizer"))
 def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, options, optimizer):
     """One projected optax step for every start (rows of v), value and gradient at v.
 
@@ -61,7 +60,7 @@ def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, opt
     return v_new, opt_state, -neg, grad, ev, ok
 
 
-@functools.partial(jax.jit, static_argnames=("optimizer",))
+@jw.jit(static_argnames=("optimizer",))
 def _init_state(v, *, optimizer):
     """The optimizer state of every start (rows of v): one small compiled program."""
     return jax.vmap(optimizer.init)(v)

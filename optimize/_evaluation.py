@@ -17,6 +17,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+import jaxwheel as jw
 from jaxwheel import ModelOptions, Wheel, cached_call, cast_tree, common_dtype, validate_inputs
 
 from ._constraints import admissible
@@ -39,7 +40,7 @@ def design(wheel: Wheel, u: jax.Array) -> Wheel:
     return wheel.replace(**{f: jnp.exp(u[i]) for i, f in enumerate(FIELDS)})
 
 
-@jax.jit(static_argnames=("options",))
+@jw.jit(static_argnames=("options",))
 def _evaluate_batch(objective, soil, wheel, load, u, options):
     """Objective and constraint data at each row of u (shape (L, 4): log P_w, D, b, h)."""
     TRACE_COUNTS["evaluate_batch"] += 1

@@ -266,7 +266,7 @@ def _run(loss, u0, optimizer, steps):
     """``steps`` jitted optax steps from u0; the best iterate seen and the loss history."""
     state = optimizer.init(u0)
 
-    @jax.jit
+    @jw.jit
     def step(u, state):
         val, g = jax.value_and_grad(loss)(u)
         g = jnp.where(jnp.isfinite(g), g, 0.0)  # a lane's NaN gradient must not poison u

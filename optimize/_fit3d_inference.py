@@ -23,7 +23,6 @@ standard error says the standard errors describe the curvature there, not an opt
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 
 import jax
@@ -57,7 +56,7 @@ class Inference3D:
     notes: tuple[str, ...]
 
 
-@functools.partial(jax.jit, static_argnames=("quantities", "options"))
+@jw.jit(static_argnames=("quantities", "options"))
 def rows_and_jacobian(soil, wheel, W, slip, beta, quantities, options):
     """Per row: outputs (n, Q), their derivatives w.r.t. every soil field (n, Q, F; F in
     :class:`jaxwheel.Soil` field order) and validity (n,).

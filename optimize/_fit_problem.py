@@ -18,7 +18,6 @@ fitted).
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 import jax
 import jax.numpy as jnp
@@ -34,7 +33,7 @@ def _soil_from_vector(vec: jax.Array) -> jw.Soil:
     return jw.Soil(**{name: vec[i] for i, name in enumerate(PARAM_NAMES)})
 
 
-@functools.partial(jax.jit, static_argnames=("options",))
+@jw.jit(static_argnames=("options",))
 def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
     """Per row: (DP, T, z), their gradients w.r.t. the soil vector, and validity flags.
 

@@ -13,12 +13,13 @@ Jacobian G = d(fitted physical)/du comes from :func:`jax.jacfwd`.
 
 from __future__ import annotations
 
-import functools
 import math
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+import jaxwheel as jw
 
 #: Soil parameter names, the vector order used throughout (CLI, JSON, Python).
 PARAM_NAMES: tuple[str, ...] = ("k_c", "k_phi", "n", "c", "phi", "k", "lam", "a_0", "a_1")
@@ -72,7 +73,7 @@ def _physical(u: jax.Array, base: jax.Array, names: tuple[str, ...]) -> jax.Arra
     return vec
 
 
-@functools.partial(jax.jit, static_argnames=("names",))
+@jw.jit(static_argnames=("names",))
 def _physical_and_jacobian(u, base, names):
     cols = np.asarray([_IDX[n] for n in names])
     vec = _physical(u, base, names)

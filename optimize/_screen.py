@@ -12,10 +12,11 @@ from __future__ import annotations
 import functools
 import math
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
+
+import jaxwheel as jw
 
 from ._fit_problem import Problem
 from ._lm import cost as _cost
@@ -25,7 +26,7 @@ from ._lm import cost as _cost
 def _adam(lr: float):
     opt = optax.adam(lr)
 
-    @jax.jit
+    @jw.jit
     def step(grad, state, u):
         updates, state = opt.update(grad, state, u)
         return optax.apply_updates(u, updates), state
