@@ -7,7 +7,9 @@ scan + 12 Illinois steps, with today's quadrature);
 "newton" is ``ModelOptions(solver="newton")`` (12-point scan + 6 safeguarded Newton steps
 with JVP derivatives at quadrature order 8, then 2 at order 24); "after" is the default
 ``ModelOptions()`` (``solver="secant"``: 12-point scan + 6 safeguarded secant steps at
-order 8, then 3 at order 24, plain evaluations). All run on the same
+order 8, then 3 at order 24, plain evaluations); "after, XLA default options" is the
+same program compiled without :func:`jaxwheel.compiler_options` (YNNPACK reduction
+fusions on, as before jaxwheel.jit). All run on the same
 batch (:func:`benchmarks.cases.batch`), interleaved, best of ``reps``, in float64 and in
 float32 (inputs cast; the library follows the input dtype), beside the SciPy reference
 (a subsample of whole slip rows) and the vectorised NumPy peer running the same
@@ -59,6 +61,13 @@ def main(argv=None) -> int:
             )
             f()  # compile
             fns[(name, dname)] = f
+        # The default solver compiled with XLA's own options (YNNPACK reduction fusions on):
+        # jw.sweep traced inside a plain jax.jit takes the outer program's options.
+        g = jax.jit(
+            lambda soil=soil, wheel=wheel, load=load, slips=slips: jw.sweep(soil, wheel, load, slips, AFTER).z
+        )
+        jax.block_until_ready(g())
+        fns[("after, XLA default options", dname)] = lambda g=g: jax.block_until_ready(g())
     best = {k: float("inf") for k in fns}
     for _ in range(args.reps):
         for k, f in fns.items():
@@ -79,8 +88,9 @@ def main(argv=None) -> int:
     print("|---|---|---|---|---|---|")
     for (name, dname), t in best.items():
         us = t / n * 1e6
-        o = SOLVERS[name]
-        print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{us_np[name] / us:.2f} |")
+        o = SOLVERS.get(name, AFTER)
+        peer = us_np[name if name in SOLVERS else "after"]
+        print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{peer / us:.2f} |")
     return 0
 
 
