@@ -1,11 +1,11 @@
 """``jit``: ``jax.jit`` with the XLA compile options of every jaxwheel program.
 
-XLA's CPU backend (jaxlib ≥ 0.8) hands reductions to YNNPACK fusions by default. A
+XLA's CPU backend (the jaxlib 0.10 measured here) hands reductions to YNNPACK fusions. A
 YNNPACK fusion takes its operands from memory, so every quadrature row's σ, j and τ
 were written out and read back before the Gauss sums: the force integrals ran at
 memory speed. ``xla_cpu_experimental_ynn_fusion_type=""`` (no YNNPACK fusion types)
-lets XLA fuse each row's whole chain into its reduction; the sweep runs in about
-half the time, with the same values to rounding (benchmarks/RESULTS.md, "Fusion").
+lets XLA fuse each row's whole chain into its reduction; the default sweep ran
+×1.45–1.67 faster in the same process, with the same values to rounding (benchmarks/RESULTS.md, "Fusion").
 
 The option is passed per program (``jax.jit(..., compiler_options=...)``), never
 through ``XLA_FLAGS``: the user's other programs keep XLA's defaults. A jaxlib that

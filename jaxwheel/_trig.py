@@ -8,8 +8,8 @@ reduction by π/2 and the Taylor polynomials of sin and cos on [−π/4, π/4], 
 fused multiply-adds that XLA vectorises, and sin and cos of one argument share the
 reduction (XLA merges the identical subexpressions).
 
-Accuracy: the polynomials' truncation is below 1e-19 (float64) and 3e-9·ulp-free
-(float32: below 4e-9 relative, under its ulp of 6e-8); the reduction
+Accuracy: the polynomials' truncation is below 1e-19 relative in float64 and 2e-9 in
+float32 (its ulp is 6e-8); the reduction
 r = x − k·π/2, with π/2 split into three parts, is exact to within an ulp of r for
 |x| < 1e5 (k < 2¹⁶), far beyond the model's angles (|θ| ≤ 2π). The result is within
 an ulp or so of the correctly rounded value in absolute terms, and of full relative
