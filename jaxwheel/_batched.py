@@ -34,7 +34,7 @@ from ._inputs import (
     validate_inputs,
 )
 from ._load import Load
-from ._options import DEFAULT_OPTIONS, ModelOptions
+from ._options import DEFAULT_OPTIONS, POLYNOMIAL_TRIG_POINTS, ModelOptions
 from ._soil import Soil
 from ._static import StaticState, solve_static
 from ._validate import check_range, is_concrete
@@ -52,6 +52,22 @@ def _flatten_batch(tree):
 
 def _unflatten(tree, shape):
     return jax.tree_util.tree_map(lambda x: x.reshape(shape + x.shape[1:]), tree)
+
+
+def _batch_size(tree) -> int:
+    """Number of lanes the leaves of ``tree`` broadcast to."""
+    return math.prod(jnp.broadcast_shapes(*[jnp.shape(x) for x in jax.tree_util.tree_leaves(tree)]))
+
+
+def _resolve_trig(options: ModelOptions, n_points: int) -> ModelOptions:
+    """``trig="auto"`` made concrete for a call of ``n_points`` lanes (ModelOptions.trig):
+    a small program compiles faster with XLA's sin/cos, a large one runs faster with the
+    polynomials. The jitted cores take the resolved options as a static argument, so each
+    choice is its own program."""
+    if options.trig != "auto":
+        return options
+    kind = "polynomial" if n_points >= POLYNOMIAL_TRIG_POINTS else "xla"
+    return dataclasses.replace(options, trig=kind)
 
 
 def _map(fn, xs, chunk_size):
@@ -139,6 +155,7 @@ def static_state(
     """
     validate_inputs(soil, wheel, load)
     dtype = common_dtype(soil, wheel, load)
+    options = _resolve_trig(options, _batch_size((soil, wheel, load)))
     return _static_core(cast_tree(soil, dtype), cast_tree(wheel, dtype), cast_tree(load, dtype), options)
 
 
@@ -175,6 +192,7 @@ def performance(
     """
     soil, wheel, load, slip = prepare_inputs(soil, wheel, load, slip)
     beta = _slip_angle(slip_angle, slip, options)
+    options = _resolve_trig(options, _batch_size((soil, wheel, load, slip, beta)))
     return _performance_core(soil, wheel, load, slip, beta, options, chunk_size)
 
 
@@ -212,4 +230,5 @@ def sweep(
     if beta.ndim > 1 or (beta.ndim == 1 and beta.shape != slip.shape):
         raise ValueError(f"sweep: slip_angle must be a scalar or of shape {slip.shape}, got {beta.shape}")
     beta = jnp.broadcast_to(beta, slip.shape)
+    options = _resolve_trig(options, _batch_size((soil, wheel, load)) * slip.shape[0])
     return _sweep_core(soil, wheel, load, slip, beta, options, chunk_size)

@@ -42,6 +42,7 @@ from ._slip_sinkage import dynamic_soil
 from ._soil import Soil
 from ._static import StaticState
 from ._stress import contact_geometry
+from ._trig import follows_options
 from ._validity import Validity
 from ._wheel import Wheel
 
@@ -175,6 +176,7 @@ def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds) -> Validit
     )
 
 
+@follows_options
 def solve_dynamic(
     soil: Soil,
     wheel: Wheel,

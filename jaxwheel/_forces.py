@@ -46,7 +46,7 @@ from ._stress import (
     shear_stress,
     sigma_flat,
 )
-from ._trig import cos, sin, tan
+from ._trig import cos, follows_options, sin, tan
 from ._wheel import Wheel
 
 
@@ -203,6 +203,7 @@ def vertical_force(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelO
     return section_forces(g, soil, wheel, options).Fz
 
 
+@follows_options
 def section_forces(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions) -> SectionForces:
     """All stress integrals of eqs 13–15 and 19, by section (the seed model's j, eq 11–12)."""
     sums = contact_integrals(g, soil, wheel, options, shear_rates(g.slip, options))

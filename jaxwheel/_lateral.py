@@ -44,7 +44,7 @@ from ._options import ModelOptions
 from ._pytree import pytree_dataclass
 from ._soil import Soil
 from ._stress import ContactGeometry
-from ._trig import cos, sin, tan
+from ._trig import cos, follows_options, sin, tan
 from ._wheel import Wheel
 
 
@@ -105,6 +105,7 @@ def shear_stresses(sigma, j_x, j_y, soil: Soil, options: ModelOptions) -> tuple[
     return tau_max * shear_mobilisation(j_x, soil.k), tau_max * shear_mobilisation(j_y, soil.k)
 
 
+@follows_options
 def lateral_forces(
     g: ContactGeometry, soil: Soil, wheel: Wheel, beta: jax.Array, options: ModelOptions
 ) -> LateralForces:

@@ -11,9 +11,21 @@ LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
 #: defaults the model is the seed model; :meth:`ModelOptions.as_dict` omits them there.
 OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
 SOLVER_OPTIONS = ("secant", "newton", "illinois")
+#: How sin/cos/tan are computed (jaxwheel._trig): "auto" lets the batched layer choose by
+#: batch size (:data:`POLYNOMIAL_TRIG_POINTS`), the per-lane core then uses the enclosing
+#: choice (default "xla").
+TRIG_OPTIONS = ("auto", "xla", "polynomial")
+#: Batched calls with at least this many points trace the polynomial trig under
+#: ``trig="auto"``: the one-shot break-even, where the run time the polynomials save
+#: (48 → 29 µs a point in float64) has paid for the compile time they add (11 s for a
+#: sweep program), measured at 5.7·10⁵ points (``python -m benchmarks.trig_compile_cost``,
+#: benchmarks/RESULTS.md, "session 6"). A program run again, or loaded from a
+#: compilation cache, is worth ``trig="polynomial"`` at any size.
+POLYNOMIAL_TRIG_POINTS = 500_000
 #: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
-#: records of the seed model keep the keys they always had.
-_OMIT_AT_DEFAULT = (*OPTIONS_3D,)
+#: records of the seed model keep the keys they always had. ``trig`` changes no value
+#: (beyond rounding), only speed, so it is left out at its default too.
+_OMIT_AT_DEFAULT = (*OPTIONS_3D, "trig")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,6 +71,12 @@ class ModelOptions:
             bulldozing resistance to F_y and M_z (needs ``lateral`` other than "none").
         slip_sinkage: Ding et al. 2011's slip-dependent sinkage exponent
             n(s) = n + n_1 (√(s² + ε²) − ε) in the dynamic solve (ε = 0.01).
+        trig: how sin, cos and tan are computed (the values agree to rounding):
+            ``"xla"`` (``jnp.sin`` etc.: quick to compile), ``"polynomial"``
+            (jaxwheel._trig's kernels: ×3–4 faster to run, twice the compile time) or
+            ``"auto"`` (the batched layer picks "polynomial" from
+            :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core
+            keeps the enclosing choice, "xla" by default).
     """
 
     torque: str = "paper"
@@ -75,6 +93,7 @@ class ModelOptions:
     coarse_steps: int = 6
     secant_coarse_steps: int = 6
     secant_steps: int = 3
+    trig: str = "auto"
 
     def __post_init__(self) -> None:
         if self.torque not in TORQUE_OPTIONS:
@@ -88,6 +107,8 @@ class ModelOptions:
                 raise ValueError(f"ModelOptions.{name} = {getattr(self, name)!r}; valid: True, False")
         if self.bulldozing and self.lateral == "none":
             raise ValueError("ModelOptions.bulldozing = True needs lateral = 'ishigami' or 'isotropic'")
+        if self.trig not in TRIG_OPTIONS:
+            raise ValueError(f"ModelOptions.trig = {self.trig!r}; valid: {TRIG_OPTIONS}")
         if self.solver not in SOLVER_OPTIONS:
             raise ValueError(f"ModelOptions.solver = {self.solver!r}; valid: {SOLVER_OPTIONS}")
         for name, lo in (

@@ -32,6 +32,7 @@ from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._soil import Soil
 from ._stress import SECTION_NAMES, contact_geometry, contact_sections, section_stress, shear_stress
+from ._trig import follows_options
 from ._wheel import Wheel
 
 
@@ -93,6 +94,7 @@ def _sample(pieces: list[tuple[int, float, float]], n_points: int) -> tuple[np.n
 
 
 @jit(static_argnames=("options",))
+@follows_options
 def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     """σ, τ, j at angles θ with section codes (see :data:`SECTION_NAMES`)."""
     g = contact_geometry(z_flat, soil, wheel, static, slip)

@@ -38,7 +38,7 @@ from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._root import first_root
 from ._soil import Soil
-from ._trig import sin
+from ._trig import follows_options, sin
 from ._wheel import Wheel
 
 #: Deflection angle below which the wheel counts as rigid (Sec 3.1) [rad].
@@ -168,6 +168,7 @@ def flexible_max_load(soil: Soil, wheel: Wheel) -> jax.Array:
     return jnp.max(jax.vmap(lambda th: static_load(th, soil, wheel))(thetas))
 
 
+@follows_options
 def solve_static(
     soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
 ) -> StaticState:

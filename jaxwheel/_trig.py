@@ -1,4 +1,22 @@
-"""sin, cos and tan of the stress integrands, as polynomials XLA can vectorise.
+"""sin, cos and tan of the stress integrands: XLA's, or polynomials XLA can vectorise.
+
+Two implementations, chosen per program (``ModelOptions.trig``, :func:`trig_kind`):
+
+* ``"xla"``: ``jnp.sin``/``cos``/``tan``, one HLO operation each: cheap to compile,
+  about 7 ns an element to run in float64 on XLA's CPU backend;
+* ``"polynomial"``: the functions below, a few dozen fused operations each: they run
+  ×3–4 faster but double the compile time of a solve (benchmarks/RESULTS.md, "session
+  6"), so they pay off only on large batches.
+
+:func:`sin`, :func:`cos` and :func:`tan` read the kind at trace time from a context
+variable (default ``"xla"``) that the per-lane core sets from ``options.trig``
+(:func:`follows_options`). A traced program keeps the kind it was traced with, and JAX
+reuses the trace of one function object with the same static arguments, so the jitted
+layers take the resolved ``options`` as a static argument: each kind is its own
+program. (A user's own jitted function that passes ``trig="auto"`` options keeps the
+kind of its first trace; both kinds give the same values to rounding.)
+
+The polynomials:
 
 On XLA's CPU backend ``jnp.sin`` and ``jnp.cos`` cost about 7 ns an element in float64
 (``exp`` 2 ns, a fused add 0.9 ns; benchmarks/RESULTS.md, "Transcendentals"), and the
@@ -24,6 +42,10 @@ compose to any order in reverse mode.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+import functools
+import inspect
 import math
 
 import jax
@@ -82,29 +104,90 @@ def _sincos_raw(x: jax.Array) -> tuple[jax.Array, jax.Array]:
 
 
 @jax.custom_jvp
-def sin(x: jax.Array) -> jax.Array:
-    """sin x (module docstring: accuracy and cost)."""
+def poly_sin(x: jax.Array) -> jax.Array:
+    """sin x by the polynomial kernel (module docstring: accuracy and cost)."""
     return _sincos_raw(x)[0]
 
 
 @jax.custom_jvp
-def cos(x: jax.Array) -> jax.Array:
-    """cos x (module docstring: accuracy and cost)."""
+def poly_cos(x: jax.Array) -> jax.Array:
+    """cos x by the polynomial kernel (module docstring: accuracy and cost)."""
     return _sincos_raw(x)[1]
 
 
-@sin.defjvp
+@poly_sin.defjvp
 def _sin_jvp(primals, tangents):
     (x,), (dx,) = primals, tangents
-    return sin(x), cos(x) * dx
+    return poly_sin(x), poly_cos(x) * dx
 
 
-@cos.defjvp
+@poly_cos.defjvp
 def _cos_jvp(primals, tangents):
     (x,), (dx,) = primals, tangents
-    return cos(x), -sin(x) * dx
+    return poly_cos(x), -poly_sin(x) * dx
+
+
+def poly_tan(x: jax.Array) -> jax.Array:
+    """tan x = sin x / cos x by the polynomial kernel (|x| < π/2 in this library's uses)."""
+    return poly_sin(x) / poly_cos(x)
+
+
+#: The kinds: "xla" (jnp's functions) and "polynomial" (the kernels above).
+TRIG_KINDS = ("xla", "polynomial")
+_KIND = contextvars.ContextVar("jaxwheel_trig_kind", default="xla")
+
+
+@contextlib.contextmanager
+def trig_kind(kind: str):
+    """Trace the model's sin/cos/tan with ``kind`` ("xla" or "polynomial") inside the block.
+
+    The choice is made at trace time: wrap the tracing (the first call of a jitted
+    function, or the function jitted), not a call of a compiled program. "auto" leaves
+    the enclosing choice (default "xla") in place.
+    """
+    if kind == "auto":
+        yield
+        return
+    if kind not in TRIG_KINDS:
+        raise ValueError(f"trig kind = {kind!r}; valid: {('auto', *TRIG_KINDS)}")
+    token = _KIND.set(kind)
+    try:
+        yield
+    finally:
+        _KIND.reset(token)
+
+
+def current_kind() -> str:
+    """The kind sin/cos/tan trace with here ("xla" or "polynomial")."""
+    return _KIND.get()
+
+
+def sin(x: jax.Array) -> jax.Array:
+    """sin x, by the kind in force at trace time (:func:`trig_kind`)."""
+    return poly_sin(x) if _KIND.get() == "polynomial" else jnp.sin(x)
+
+
+def cos(x: jax.Array) -> jax.Array:
+    """cos x, by the kind in force at trace time (:func:`trig_kind`)."""
+    return poly_cos(x) if _KIND.get() == "polynomial" else jnp.cos(x)
 
 
 def tan(x: jax.Array) -> jax.Array:
-    """tan x = sin x / cos x (|x| < π/2 in this library's uses)."""
-    return sin(x) / cos(x)
+    """tan x, by the kind in force at trace time (:func:`trig_kind`)."""
+    return poly_tan(x) if _KIND.get() == "polynomial" else jnp.tan(x)
+
+
+def follows_options(fn):
+    """Decorate a per-lane function with an ``options`` parameter so that it traces
+    under ``trig_kind(options.trig)`` (its default options when the call omits them)."""
+    signature = inspect.signature(fn)
+    default = signature.parameters["options"].default
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        bound = signature.bind_partial(*args, **kwargs).arguments
+        options = bound.get("options", default)
+        with trig_kind(getattr(options, "trig", "auto")):
+            return fn(*args, **kwargs)
+
+    return wrapper

@@ -1,17 +1,24 @@
-"""jaxwheel._trig: the polynomial sin/cos/tan of the integrands, against NumPy's libm."""
+"""jaxwheel._trig: the polynomial sin/cos/tan against NumPy's libm, and the per-program
+choice between them and XLA's (ModelOptions.trig)."""
 
 from __future__ import annotations
 
+import collections
+
 import jax
+import jax.extend
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
+import jaxwheel as jw
 from jaxwheel import _trig
+from jaxwheel._batched import _resolve_trig
+from jaxwheel._options import POLYNOMIAL_TRIG_POINTS
 
-_sin = jax.jit(_trig.sin)
-_cos = jax.jit(_trig.cos)
-_tan = jax.jit(_trig.tan)
+_sin = jax.jit(_trig.poly_sin)
+_cos = jax.jit(_trig.poly_cos)
+_tan = jax.jit(_trig.poly_tan)
 
 
 def _grid(dtype):
@@ -58,12 +65,93 @@ def test_non_finite_inputs_give_nan():
 
 def test_derivatives_are_exact_to_second_order():
     x = jnp.linspace(-6.0, 6.0, 101)
-    d_sin = jax.vmap(jax.grad(_trig.sin))(x)
-    d_cos = jax.vmap(jax.grad(_trig.cos))(x)
-    dd_sin = jax.vmap(jax.grad(jax.grad(_trig.sin)))(x)
+    d_sin = jax.vmap(jax.grad(_trig.poly_sin))(x)
+    d_cos = jax.vmap(jax.grad(_trig.poly_cos))(x)
+    dd_sin = jax.vmap(jax.grad(jax.grad(_trig.poly_sin)))(x)
     np.testing.assert_allclose(d_sin, np.cos(x), rtol=0, atol=4e-16)
     np.testing.assert_allclose(d_cos, -np.sin(x), rtol=0, atol=4e-16)
     np.testing.assert_allclose(dd_sin, -np.sin(x), rtol=0, atol=4e-16)
     # forward mode too (the JVP rule, not the polynomial's derivative)
-    _, t = jax.jvp(_trig.cos, (x,), (jnp.ones_like(x),))
+    _, t = jax.jvp(_trig.poly_cos, (x,), (jnp.ones_like(x),))
     np.testing.assert_allclose(t, -np.sin(x), rtol=0, atol=4e-16)
+
+
+# --- the per-program choice (ModelOptions.trig) ------------------------------------------
+
+
+def _primitive_counts(closed_jaxpr) -> collections.Counter:
+    """Primitive names in a jaxpr and every jaxpr nested in its equations' parameters."""
+    counts: collections.Counter = collections.Counter()
+
+    def walk(jaxpr):
+        for eqn in jaxpr.eqns:
+            counts[eqn.primitive.name] += 1
+            for value in eqn.params.values():
+                for sub in value if isinstance(value, (tuple, list)) else (value,):
+                    if isinstance(sub, jax.extend.core.ClosedJaxpr):
+                        walk(sub.jaxpr)
+                    elif isinstance(sub, jax.extend.core.Jaxpr):
+                        walk(sub)
+
+    walk(closed_jaxpr.jaxpr)
+    return counts
+
+
+def test_kind_is_read_at_trace_time_and_restored():
+    # A fresh function per trace: JAX caches the trace of one function object (the
+    # choice is part of a program's identity only through the static options).
+    assert _trig.current_kind() == "xla"
+    assert _primitive_counts(jax.make_jaxpr(lambda x: _trig.sin(x))(1.0))["sin"] == 1
+    with _trig.trig_kind("polynomial"):
+        inner = _primitive_counts(jax.make_jaxpr(lambda x: _trig.sin(x))(1.0))
+        with _trig.trig_kind("auto"):  # "auto" keeps the enclosing choice
+            assert _trig.current_kind() == "polynomial"
+    assert inner["sin"] == 0 and inner["custom_jvp_call"] == 1
+    assert _trig.current_kind() == "xla"
+    with pytest.raises(ValueError, match="trig kind = 'fast'"):
+        with _trig.trig_kind("fast"):
+            pass
+    with pytest.raises(ValueError, match="ModelOptions.trig = 'fast'"):
+        jw.ModelOptions(trig="fast")
+
+
+def test_solve_dynamic_traces_the_kind_its_options_name():
+    soil, wheels, load = jw.paper_case()
+    st = jw.solve_static(soil, wheels[2], load)
+    counts = {}
+    for kind in ("xla", "polynomial"):
+        o = jw.ModelOptions(trig=kind)
+        jaxpr = jax.make_jaxpr(lambda s, o=o: jw.solve_dynamic(soil, wheels[2], load, st, s, o).DP)(0.3)
+        counts[kind] = _primitive_counts(jaxpr)
+    assert counts["xla"]["sin"] > 50 and counts["xla"]["custom_jvp_call"] == 0
+    assert sum(counts["polynomial"][p] for p in ("sin", "cos", "tan")) == 0
+    assert counts["polynomial"]["custom_jvp_call"] > 50
+
+
+def test_auto_picks_by_batch_size():
+    auto = jw.ModelOptions()
+    n = POLYNOMIAL_TRIG_POINTS
+    assert _resolve_trig(auto, n - 1).trig == "xla"
+    assert _resolve_trig(auto, n).trig == "polynomial"
+    for kind in ("xla", "polynomial"):  # an explicit choice is kept at any size
+        assert _resolve_trig(jw.ModelOptions(trig=kind), 1).trig == kind
+        assert _resolve_trig(jw.ModelOptions(trig=kind), 10 * n).trig == kind
+    # trig changes no value, so the records of a run keep the keys they had
+    assert "trig" not in auto.as_dict()
+
+
+def test_kinds_agree_on_the_model():
+    """The same sweep traced with each kind: flexible and rigid wheels, driving and
+    braking (both readings' shared code path), bottomed-out lanes included."""
+    soil, _, load = jw.paper_case()
+    wheel = jw.paper_wheel(np.array([3000.0, 5000.0, 30000.0]))
+    slips = np.array([-0.8, -0.3, -0.05, 0.0, 0.1, 0.3, 0.6, 0.9])
+    out = {k: jw.sweep(soil, wheel, load, slips, jw.ModelOptions(trig=k)) for k in ("xla", "polynomial")}
+    a, b = out["xla"], out["polynomial"]
+    assert np.array_equal(np.asarray(a.valid), np.asarray(b.valid)) and np.asarray(a.valid).sum() >= 12
+    for name in ("z", "DP", "T", "eta", "Fz"):
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        assert np.array_equal(np.isnan(x), np.isnan(y)), name
+        ok = ~np.isnan(x)
+        scale = np.maximum(np.abs(x[ok]), 1e-3 * float(load.W))
+        assert np.max(np.abs(x[ok] - y[ok]) / scale) <= 1e-12, name
