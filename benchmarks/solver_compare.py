@@ -1,15 +1,18 @@
 """Before/after of the dynamic solver (issue 11), measured in one process.
 
-    python -m benchmarks.solver_compare [--points 10000] [--reps 3]
+    python -m benchmarks.solver_compare [--points 10000] [--reps 3] [--scipy-points 40]
 
 "before" is ``ModelOptions(solver="illinois", scan_points=32)`` (the earlier 32-point
 scan + 12 Illinois steps, with today's quadrature);
 "newton" is ``ModelOptions(solver="newton")`` (12-point scan + 6 safeguarded Newton steps
 with JVP derivatives at quadrature order 8, then 2 at order 24); "after" is the default
 ``ModelOptions()`` (``solver="secant"``: 12-point scan + 6 safeguarded secant steps at
-order 8, then 3 at order 24, plain evaluations); "after, XLA default options" is the
-same program compiled without :func:`jaxwheel.compiler_options` (YNNPACK reduction
-fusions on, as before jaxwheel.jit). All run on the same
+order 8, then 3 at order 24, plain evaluations), whose ``trig="auto"`` takes XLA's
+sin/cos below 5·10⁵ points; "after, trig=polynomial" is the same solver with the
+polynomial sin/cos/tan (``ModelOptions(trig="polynomial")``, the default from 5·10⁵
+points); "after, XLA default options" is that polynomial program compiled without
+:func:`jaxwheel.compiler_options` (YNNPACK reduction fusions on, as before
+jaxwheel.jit). All run on the same
 batch (:func:`benchmarks.cases.batch`), interleaved, best of ``reps``, in float64 and in
 float32 (inputs cast; the library follows the input dtype), beside the SciPy reference
 (a subsample of whole slip rows) and the vectorised NumPy peer running the same
@@ -37,7 +40,10 @@ from .issue11_table import evaluations as _evals  # noqa: E402
 BEFORE = jw.ModelOptions(solver="illinois", scan_points=32, refine_steps=12)
 NEWTON = jw.ModelOptions(solver="newton")
 AFTER = jw.ModelOptions()
-SOLVERS = {"before": BEFORE, "newton": NEWTON, "after": AFTER}
+POLY = jw.ModelOptions(trig="polynomial")
+SOLVERS = {"before": BEFORE, "newton": NEWTON, "after": AFTER, "after, trig=polynomial": POLY}
+#: The NumPy peer of each row (it has one trig: libm's).
+PEERS = {"before": "before", "newton": "newton", "after": "after"}
 
 
 def _cast(tree, dtype):
@@ -48,6 +54,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--points", type=int, default=10_000)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--scipy-points", type=int, default=40, help="SciPy subsample (whole slip rows)")
     args = ap.parse_args(argv)
     b = cases.batch(args.points)
     n = b.n_points
@@ -64,7 +71,7 @@ def main(argv=None) -> int:
         # The default solver compiled with XLA's own options (YNNPACK reduction fusions on):
         # jw.sweep traced inside a plain jax.jit takes the outer program's options.
         g = jax.jit(
-            lambda soil=soil, wheel=wheel, load=load, slips=slips: jw.sweep(soil, wheel, load, slips, AFTER).z
+            lambda soil=soil, wheel=wheel, load=load, slips=slips: jw.sweep(soil, wheel, load, slips, POLY).z
         )
         jax.block_until_ready(g())
         fns[("after, XLA default options", dname)] = lambda g=g: jax.block_until_ready(g())
@@ -75,11 +82,12 @@ def main(argv=None) -> int:
             f()
             best[k] = min(best[k], time.perf_counter() - t0)
     us_np = {}
-    for name, o in SOLVERS.items():
+    for name in PEERS:
+        o = SOLVERS[name]
         t0 = time.perf_counter()
         run_numpy(b, cases.ref_options(o))  # the peer running the same algorithm
         us_np[name] = (time.perf_counter() - t0) / n * 1e6
-    rows = scipy_rows(b, 40)
+    rows = scipy_rows(b, args.scipy_points)
     _, t_sp = run_scipy(b, rows, spref.Options())
     us_sp = t_sp / (rows.size * b.slips.size) * 1e6
     print(f"{n} points; SciPy reference {us_sp:.0f} µs/point ({rows.size * b.slips.size} points), "
@@ -89,7 +97,7 @@ def main(argv=None) -> int:
     for (name, dname), t in best.items():
         us = t / n * 1e6
         o = SOLVERS.get(name, AFTER)
-        peer = us_np[name if name in SOLVERS else "after"]
+        peer = us_np[PEERS.get(name, "after")]
         print(f"| {name} | {_evals(o)} | {dname} | {us:.1f} | ×{us_sp / us:.1f} | ×{peer / us:.2f} |")
     return 0
 
