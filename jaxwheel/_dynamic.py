@@ -63,7 +63,8 @@ class Performance:
         R: total resistance R_c + R_w (eq 15).
         DP: drawbar pull H − R (eq 17).
         T: driving torque (eq 19).
-        eta: tractive efficiency (eq 18); NaN for braking slip (see ``validity.braking``).
+        eta: tractive efficiency (eq 18); NaN for braking slip (see ``validity.braking``)
+            and where T ≤ 0 (``validity.eta_undefined``).
         slip_angle: slip angle β [rad] (the 3-D model; 0 for the seed model).
         Fy: lateral force of the soil on the wheel [N], positive for positive β (0 unless
             ``ModelOptions.lateral`` is set).
@@ -160,7 +161,22 @@ def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
     return first_root(_dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args)
 
 
-def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds) -> Validity:
+def efficiency_and_flags(DP, T, slip, r) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """(η, no axle power, η > 1) of one lane: η (eq 18) where it is defined, else NaN.
+
+    η = DP (1 − s) r / T is a driving efficiency: NaN for braking slip (s < 0), and NaN
+    where no axle power goes in (T ≤ 0; at s = 0 on stiff clay T is zero to rounding, and
+    the ratio's sign and size would be the rounding's), which is not a power-balance
+    fault. η > 1 is (``Validity.eta_exceeds_one``).
+    """
+    driving = slip >= 0
+    no_power = driving & ~(T > 0)
+    eta = tractive_efficiency(DP, T, slip, r)
+    exceeds = driving & ~no_power & (eta > 1.0)
+    return jnp.where(driving & ~no_power, eta, jnp.nan), no_power, exceeds
+
+
+def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds, no_power) -> Validity:
     """The lane's validity record (docs/model.md, "Validity flags")."""
     return Validity(
         static_feasible=static.feasible,
@@ -173,6 +189,7 @@ def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds) -> Validit
         params_in_range=in_range(soil, wheel, load),
         in_tested_domain=in_range(soil, wheel, load, TESTED_DOMAIN),
         slip_angle_in_range=(beta >= -0.5 * jnp.pi) & (beta <= 0.5 * jnp.pi),
+        eta_undefined=no_power & static.feasible & found,
     )
 
 
@@ -223,10 +240,8 @@ def solve_dynamic(
     R = total_resistance(sec.R_c, R_w)
     DP = drawbar_pull(sec.H, R)
     T = sec.T
-    driving = slip >= 0
-    eta_formula = tractive_efficiency(DP, T, slip, wheel.r)
-    eta_exceeds = driving & (eta_formula > 1.0)
-    validity = _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds)
+    eta, no_power, eta_exceeds = efficiency_and_flags(DP, T, slip, wheel.r)
+    validity = _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds, no_power)
     ok = static.feasible & found
     nan = jnp.asarray(jnp.nan, dtype)
     m = lambda x: jnp.where(ok, x, nan)  # noqa: E731
@@ -244,7 +259,7 @@ def solve_dynamic(
         R=m(R),
         DP=m(DP),
         T=m(T),
-        eta=jnp.where(ok & driving, eta_formula, nan),
+        eta=jnp.where(ok, eta, nan),
         slip_angle=beta,
         Fy=m(Fy),
         Mz=m(Mz),

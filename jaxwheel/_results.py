@@ -74,6 +74,12 @@ _ALL = (
         fault=False,
     ),
     Reason(
+        "eta_undefined",
+        "eta undefined (T <= 0)",
+        "no axle power (T <= 0): tractive efficiency undefined",
+        fault=False,
+    ),
+    Reason(
         "braking",
         "braking: eta not applicable",
         "braking slip: tractive efficiency not applicable",
@@ -101,7 +107,7 @@ def reason_codes(flags: Mapping[str, bool]) -> list[str]:
     """The codes explaining one result, from its :class:`Validity` flags (by field name).
 
     A failed static equilibrium is the root cause: the dynamic solve is then not
-    reported separately. ``braking`` (information) comes last. Flags that a record does
+    reported separately. ``eta_undefined`` and ``braking`` (information) come last. Flags that a record does
     not keep count as good (``rigid`` as False: both static codes share one label).
     """
     out = []
@@ -121,6 +127,8 @@ def reason_codes(flags: Mapping[str, bool]) -> list[str]:
         out.append("slip_angle_out_of_range")
     if not flags.get("in_tested_domain", True):
         out.append("outside_tested_domain")
+    if flags.get("eta_undefined", False):
+        out.append("eta_undefined")
     if flags["braking"]:
         out.append("braking")
     return out

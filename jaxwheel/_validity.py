@@ -42,6 +42,9 @@ class Validity:
             ``valid`` does not depend on it.
         slip_angle_in_range: −π/2 ≤ β ≤ π/2 (the 3-D model; concrete β out of range raises
             eagerly, this flag catches traced β).
+        eta_undefined: driving slip with T ≤ 0: no axle power goes in, so η = DP v / (T ω)
+            (eq 18) is undefined and reported as NaN. Information, like ``braking``: the
+            other quantities are valid (e.g. a free-rolling wheel on stiff clay at s = 0).
     """
 
     static_feasible: jax.Array
@@ -54,6 +57,7 @@ class Validity:
     params_in_range: jax.Array = True
     slip_angle_in_range: jax.Array = True
     in_tested_domain: jax.Array = True
+    eta_undefined: jax.Array = False
 
     @property
     def valid(self) -> jax.Array:
@@ -101,4 +105,5 @@ class Validity:
             params_in_range=jnp.all(self.params_in_range),
             slip_angle_in_range=jnp.all(self.slip_angle_in_range),
             in_tested_domain=jnp.all(self.in_tested_domain),
+            eta_undefined=jnp.any(self.eta_undefined),
         )

@@ -18,6 +18,7 @@ import pytest
 import robust_reference as ref
 
 import jaxwheel as jw
+from jaxwheel._dynamic import efficiency_and_flags
 
 G = 9.81
 W_PAPER = 5.0 * G
@@ -139,7 +140,7 @@ def test_lane_flags_and_reasons(vmapped, i):
         )  # fmt: skip
         assert abs(Fz - W) <= 1e-10 * W, (Fz, W)
     # η is reported for driving slips only.
-    assert bool(np.isfinite(p.eta)) == (answered and slip >= 0)
+    assert bool(np.isfinite(p.eta)) == (answered and slip >= 0 and not bool(v.eta_undefined))
     if bool(v.static_feasible):
         assert np.isfinite(float(p.static.z0))
     else:
@@ -188,3 +189,22 @@ def test_traced_parameter_out_of_range_is_flagged_not_raised():
         assert not bool(v.params_in_range) and not bool(v.valid)
         assert any("outside its valid range" in r for r in v.reasons())
     assert bool(good.params_in_range) and bool(good.valid)
+
+
+def test_eta_is_undefined_without_axle_power():
+    """η = DP (1 − s) r / T (eq 18) only where axle power goes in: T ≤ 0 at driving slip
+    gives NaN and the eta_undefined flag (information), never 0 or a ratio of roundings;
+    braking gives NaN without it; η > 1 stays the fault it was."""
+    DP = jnp.array([-6.6, -6.6, 2.0, 2.0, 1.0, 1.0])
+    T = jnp.array([0.0, -1e-17, 4e-18, 0.5, 0.05, 0.5])
+    slip = jnp.array([0.0, 0.0, 0.0, 0.2, 0.2, -0.3])
+    eta, no_power, exceeds = (np.asarray(x) for x in efficiency_and_flags(DP, T, slip, 0.1))
+    np.testing.assert_array_equal(no_power, [True, True, False, False, False, False])
+    np.testing.assert_array_equal(exceeds, [False, False, True, False, True, False])
+    assert np.isnan(eta[[0, 1, 5]]).all()
+    expected = [2.0 * 0.1 / 4e-18, 2.0 * 0.8 * 0.1 / 0.5, 1.0 * 0.8 * 0.1 / 0.05]
+    np.testing.assert_allclose(eta[[2, 3, 4]], expected)
+    flags = _validity(eta_undefined=True)
+    assert bool(flags.valid)
+    assert flags.reasons() == ["no axle power (T <= 0): tractive efficiency undefined"]
+    assert bool(_validity(eta_undefined=np.array([False, True])).all().eta_undefined)

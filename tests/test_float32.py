@@ -51,15 +51,19 @@ def test_same_lanes_have_values_and_flags(diffs):
     v32, v64 = out[np.float32].validity, out[np.float64].validity
     np.testing.assert_array_equal(np.isnan(out[np.float32].z), np.isnan(out[np.float64].z))
     np.testing.assert_array_equal(v32.bottomed_out, v64.bottomed_out)
-    # η = DP (1 − s) r / T is 0/0 where the torque vanishes (s = 0 on heavy clay: T = ±1e-17
-    # N·m in float64), and its eta_exceeds_one flag follows the sign of T's rounding in
-    # either dtype: a known defect of η there (docs/model.md, "float32"), so the valid flags
-    # are compared where T resolves, the floor the η comparison uses.
+    # At s = 0 on heavy clay the torque is zero to rounding (T ≈ 1e-17 N·m in float64).
+    # Where T ≤ 0, η is undefined (validity.eta_undefined: NaN, information only), so η's
+    # fault flag cannot follow the sign of T's rounding: the valid flags agree on every
+    # lane, and eta_undefined does where T resolves (|T| ≥ 1e-3·W·r).
+    np.testing.assert_array_equal(v32.valid, v64.valid)
     T64 = np.abs(out[np.float64].T)
     r = np.asarray(jw.paper_case()[1][0].D) / 2
     resolved = ~(T64 < 1e-3 * float(jw.paper_case()[2].W) * r)
-    np.testing.assert_array_equal(v32.valid[resolved], v64.valid[resolved])
+    np.testing.assert_array_equal(v32.eta_undefined[resolved], v64.eta_undefined[resolved])
     assert (~resolved).sum() <= 6  # only the s = 0 lanes of the clays
+    for v, p in ((v32, out[np.float32]), (v64, out[np.float64])):
+        assert np.array_equal(v.eta_undefined, (p.T <= 0) & (p.slip >= 0) & ~np.isnan(p.z))
+        assert np.isnan(p.eta[v.eta_undefined]).all()
     assert v64.valid.sum() > 50  # the comparison below is not vacuous
 
 
