@@ -14,7 +14,10 @@ variable (default ``"xla"``) that the per-lane core sets from ``options.trig``
 reuses the trace of one function object with the same static arguments, so the jitted
 layers take the resolved ``options`` as a static argument: each kind is its own
 program. (A user's own jitted function that passes ``trig="auto"`` options keeps the
-kind of its first trace; both kinds give the same values to rounding.)
+kind of its first trace; both kinds give the same values to rounding.) Under
+``jax.grad`` a little of the backward pass is traced after the per-lane function has
+returned and takes the enclosing kind: with ``trig="polynomial"`` the gradient of one
+solve holds 4 XLA sin and 4 cos against 352 polynomial calls.
 
 The polynomials:
 
