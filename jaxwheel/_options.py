@@ -73,7 +73,8 @@ class ModelOptions:
             n(s) = n + n_1 (√(s² + ε²) − ε) in the dynamic solve (ε = 0.01).
         trig: how sin, cos and tan are computed (the values agree to rounding):
             ``"xla"`` (``jnp.sin`` etc.: quick to compile), ``"polynomial"``
-            (jaxwheel._trig's kernels: ×3–4 faster to run, twice the compile time) or
+            (jaxwheel._trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
+            in twice the time) or
             ``"auto"`` (the batched layer picks "polynomial" from
             :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core
             keeps the enclosing choice, "xla" by default).

@@ -4,9 +4,10 @@ Two implementations, chosen per program (``ModelOptions.trig``, :func:`trig_kind
 
 * ``"xla"``: ``jnp.sin``/``cos``/``tan``, one HLO operation each: cheap to compile,
   about 7 ns an element to run in float64 on XLA's CPU backend;
-* ``"polynomial"``: the functions below, a few dozen fused operations each: they run
-  ×3–4 faster but double the compile time of a solve (benchmarks/RESULTS.md, "session
-  6"), so they pay off only on large batches.
+* ``"polynomial"``: the functions below, a few dozen fused operations each: sin + cos
+  ×4 faster an element, a 10⁴-point sweep ×1.7 faster to run, but twice the compile
+  time of a solve (benchmarks/RESULTS.md, "session 6"), so they pay off only on large
+  batches.
 
 :func:`sin`, :func:`cos` and :func:`tan` read the kind at trace time from a context
 variable (default ``"xla"``) that the per-lane core sets from ``options.trig``
