@@ -55,6 +55,8 @@ import math
 import jax
 import jax.numpy as jnp
 
+from ._options import TRIG_OPTIONS
+
 # π/2 = PIO2_1 + PIO2_2 + PIO2_3: float64 parts with trailing zero bits, so k·PIO2_1
 # and k·PIO2_2 are exact for k < 2²⁰ (fdlibm's __kernel_rem_pio2 constants).
 _PIO2_F64 = (1.57079632673412561417e00, 6.07710050650619224932e-11, 2.02226624871116645580e-21)
@@ -136,8 +138,9 @@ def poly_tan(x: jax.Array) -> jax.Array:
     return poly_sin(x) / poly_cos(x)
 
 
-#: The kinds: "xla" (jnp's functions) and "polynomial" (the kernels above).
-TRIG_KINDS = ("xla", "polynomial")
+#: The kinds: "xla" (jnp's functions) and "polynomial" (the kernels above); the options
+#: add "auto" (ModelOptions.trig).
+TRIG_KINDS = tuple(k for k in TRIG_OPTIONS if k != "auto")
 _KIND = contextvars.ContextVar("jaxwheel_trig_kind", default="xla")
 
 
@@ -153,7 +156,7 @@ def trig_kind(kind: str):
         yield
         return
     if kind not in TRIG_KINDS:
-        raise ValueError(f"trig kind = {kind!r}; valid: {('auto', *TRIG_KINDS)}")
+        raise ValueError(f"trig kind = {kind!r}; valid: {TRIG_OPTIONS}")
     token = _KIND.set(kind)
     try:
         yield
