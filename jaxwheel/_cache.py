@@ -169,7 +169,9 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
 
     program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
     hits = _XLA_CACHE_HITS[0]
-    compiled = jit(program).lower(*args).compile()
+    # The function's own compile profile ("latency" for the optimiser's programs):
+    # ``program`` calls ``fn`` traced, where only the outer program's options apply.
+    compiled = jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args).compile()
     return compiled, _XLA_CACHE_HITS[0] == hits
 
 

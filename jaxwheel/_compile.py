@@ -12,6 +12,16 @@ through ``XLA_FLAGS``: the user's other programs keep XLA's defaults. A jaxlib t
 does not know the option (older ones) gets none, found by compiling one scalar
 program at the first call (not at import). ``JAXWHEEL_XLA_DEFAULTS=1`` turns the
 option off (e.g. to compare).
+
+**Two compile profiles.** A program is compiled for *throughput* (the default: the
+options above, XLA's optimising pipeline) or for *latency*: ``jit(fun,
+profile="latency")`` adds :data:`LATENCY_OPTIONS`, XLA's legacy loop emitters instead
+of its MLIR fusion emitters and LLVM at -O0. On the optimiser's value-and-gradient
+program that cut XLA's compilation from 20.3 s to 5.8 s, and a 10⁴-point sweep from
+8.7 s to 5.3 s, but that sweep then ran 223 µs a point instead of 46 (benchmarks/
+RESULTS.md, "session 7"). So "latency" is for programs that run few lanes a few times,
+where compilation is the whole cost: the optimiser's and the CLI applications'
+programs (``optimize``, ``jaxwheel.apps``). The library's sweeps stay "throughput".
 """
 
 from __future__ import annotations
@@ -23,32 +33,51 @@ import jax
 
 #: The options tried, in XLA's DebugOptions names.
 FUSION_OPTIONS = {"xla_cpu_experimental_ynn_fusion_type": ""}
+#: What the "latency" profile adds: XLA's legacy (pre-MLIR) elemental loop emitters,
+#: cheaper to compile and slower to run, and no LLVM optimisation passes.
+LATENCY_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_backend_optimization_level": 0}
+#: The compile profiles of :func:`jit` (module docstring).
+PROFILES = ("throughput", "latency")
+
+
+def _accepted(options: dict) -> bool:
+    """Whether this jaxlib compiles a scalar program with ``options`` (run at first use)."""
+    try:
+        jax.jit(lambda x: x + 1.0, compiler_options=options).lower(1.0).compile()
+    except Exception:  # an unknown option (INVALID_ARGUMENT) or no compiler_options argument
+        return False
+    return True
 
 
 @functools.cache
-def compiler_options() -> dict[str, str]:
-    """The options this jaxlib accepts: :data:`FUSION_OPTIONS`, or {} (see module docstring)."""
+def compiler_options(profile: str = "throughput") -> dict:
+    """The options this jaxlib accepts for ``profile``: :data:`FUSION_OPTIONS` (or {}),
+    plus :data:`LATENCY_OPTIONS` for "latency" where accepted (module docstring)."""
+    if profile not in PROFILES:
+        raise ValueError(f"compiler_options: profile = {profile!r} is not one of {PROFILES}")
     if os.environ.get("JAXWHEEL_XLA_DEFAULTS") == "1":
         return {}
-    try:
-        jax.jit(lambda x: x + 1.0, compiler_options=FUSION_OPTIONS).lower(1.0).compile()
-    except Exception:  # an unknown option (INVALID_ARGUMENT) or no compiler_options argument
-        return {}
-    return dict(FUSION_OPTIONS)
+    options = dict(FUSION_OPTIONS) if _accepted(FUSION_OPTIONS) else {}
+    if profile == "latency" and _accepted({**options, **LATENCY_OPTIONS}):
+        options.update(LATENCY_OPTIONS)
+    return options
 
 
 class _LazyJit:
-    """``jax.jit(fun, compiler_options=compiler_options(), **kwargs)``, built at first use
-    (the probe compiles, so it must not run at import). Attributes (``lower``,
-    ``_cache_size``, ...) are the jitted function's."""
+    """``jax.jit(fun, compiler_options=compiler_options(profile), **kwargs)``, built at
+    first use (the probe compiles, so it must not run at import). Attributes (``lower``,
+    ``_cache_size``, ...) are the jitted function's; ``profile`` is the compile profile."""
 
-    def __init__(self, fun, kwargs):
+    def __init__(self, fun, kwargs, profile="throughput"):
+        if profile not in PROFILES:
+            raise ValueError(f"jit: profile = {profile!r} is not one of {PROFILES}")
         self._fun, self._kwargs, self._jitted, self._plain = fun, kwargs, None, None
+        self.profile = profile
         functools.update_wrapper(self, fun)
 
     def _get(self):
         if self._jitted is None:
-            self._jitted = jax.jit(self._fun, compiler_options=compiler_options(), **self._kwargs)
+            self._jitted = jax.jit(self._fun, compiler_options=compiler_options(self.profile), **self._kwargs)
         return self._jitted
 
     def _nested(self):
@@ -69,8 +98,9 @@ class _LazyJit:
         return getattr(self._get(), name)
 
 
-def jit(fun=None, **kwargs):
-    """``jax.jit`` with :func:`compiler_options`; usable as ``@jit`` or ``@jit(static_argnames=...)``."""
+def jit(fun=None, *, profile: str = "throughput", **kwargs):
+    """``jax.jit`` with :func:`compiler_options` of ``profile`` ("throughput", the default,
+    or "latency": module docstring); usable as ``@jit`` or ``@jit(static_argnames=...)``."""
     if fun is None:
-        return lambda f: _LazyJit(f, kwargs)
-    return _LazyJit(fun, kwargs)
+        return lambda f: _LazyJit(f, kwargs, profile)
+    return _LazyJit(fun, kwargs, profile)

@@ -93,7 +93,7 @@ def _sample(pieces: list[tuple[int, float, float]], n_points: int) -> tuple[np.n
     return np.concatenate(thetas), np.concatenate(codes)
 
 
-@jit(static_argnames=("options",))
+@jit(static_argnames=("options",), profile="latency")  # one case: compilation is the cost
 @follows_options
 def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     """σ, τ, j at angles θ with section codes (see :data:`SECTION_NAMES`)."""
@@ -105,7 +105,7 @@ def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     return sigma, shear_stress(sigma, j, soil), j
 
 
-_geometry = jit(contact_geometry)
+_geometry = jit(contact_geometry, profile="latency")
 
 
 def _scalar(x) -> float:

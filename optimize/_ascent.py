@@ -39,7 +39,7 @@ def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
     return -merit, (ev, admissible(ev))
 
 
-@jw.jit(static_argnames=("options", "optimizer"))
+@jw.jit(static_argnames=("options", "optimizer"), profile="latency")
 def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, options, optimizer):
     """One projected optax step for every start (rows of v), value and gradient at v.
 
@@ -60,7 +60,7 @@ def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, opt
     return v_new, opt_state, -neg, grad, ev, ok
 
 
-@jw.jit(static_argnames=("optimizer",))
+@jw.jit(static_argnames=("optimizer",), profile="latency")
 def _init_state(v, *, optimizer):
     """The optimizer state of every start (rows of v): one small compiled program."""
     return jax.vmap(optimizer.init)(v)

@@ -40,7 +40,7 @@ def design(wheel: Wheel, u: jax.Array) -> Wheel:
     return wheel.replace(**{f: jnp.exp(u[i]) for i, f in enumerate(FIELDS)})
 
 
-@jw.jit(static_argnames=("options",))
+@jw.jit(static_argnames=("options",), profile="latency")
 def _evaluate_batch(objective, soil, wheel, load, u, options):
     """Objective and constraint data at each row of u (shape (L, 4): log P_w, D, b, h)."""
     TRACE_COUNTS["evaluate_batch"] += 1

@@ -48,3 +48,38 @@ def test_decorator_forms_keep_static_arguments():
 
     assert float(f(jnp.asarray(2.0), power=3)) == 8.0
     assert f.__name__ == "f"
+
+
+def test_latency_profile_adds_its_options_and_keeps_the_values():
+    throughput = _compile.compiler_options("throughput")
+    latency = _compile.compiler_options("latency")
+    assert latency in (throughput, {**throughput, **_compile.LATENCY_OPTIONS})  # the first: an older jaxlib
+    x = jnp.linspace(0.0, 3.0, 4 * 33).reshape(4, 33)
+    fast = jw.jit(_integrand_sum, profile="latency")
+    assert fast.profile == "latency" and jw.jit(_integrand_sum).profile == "throughput"
+    np.testing.assert_allclose(fast(x), jax.jit(_integrand_sum)(x), rtol=1e-14)
+    # an unknown profile names the parameter, its value and the valid ones
+    for call in (lambda: jw.jit(_integrand_sum, profile="fast"), lambda: _compile.compiler_options("fast")):
+        try:
+            call()
+        except ValueError as e:
+            assert "profile = 'fast'" in str(e) and "latency" in str(e)
+        else:
+            raise AssertionError("an unknown profile was accepted")
+
+
+def test_cached_programs_compile_with_their_functions_profile(monkeypatch):
+    from jaxwheel import _cache
+
+    seen = []
+    real_jit = _compile.jit
+
+    def recording_jit(fun=None, **kwargs):
+        seen.append(kwargs.get("profile"))
+        return real_jit(fun, **kwargs)
+
+    monkeypatch.setattr(_compile, "jit", recording_jit)
+    fn = jw.jit(_integrand_sum, profile="latency")
+    compiled, _ = _cache._fresh_compile("0" * 64, fn, (jnp.ones((2, 3)),), {})
+    assert seen == ["latency"]
+    np.testing.assert_allclose(compiled(jnp.ones((2, 3))), _integrand_sum(jnp.ones((2, 3))), rtol=1e-14)

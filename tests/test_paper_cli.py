@@ -142,6 +142,14 @@ def _to_np(values):
     return np.array([np.nan if v is None else v for v in values], float)
 
 
+def _same(cli, lib, err_msg=""):
+    # The CLI's study is one program compiled for latency (jaxwheel._compile), the
+    # library's sweep another compiled for throughput: the same equations and solver
+    # steps, different code generation, so the values agree to rounding (2e-16 seen),
+    # not bit for bit. NaN (JSON null) must sit on the same lanes.
+    np.testing.assert_allclose(cli, lib, rtol=1e-13, atol=0.0, equal_nan=True, err_msg=err_msg)
+
+
 def test_json_values_are_the_library_values(doc):
     soil, _, load = jw.paper_case()
     wheel = jw.paper_wheel(np.asarray(jw.PAPER_PRESSURES))
@@ -153,18 +161,14 @@ def test_json_values_are_the_library_values(doc):
         key = str(int(p))
         for q in SWEEP_FIELDS:
             lib = np.asarray(getattr(out, q))
-            np.testing.assert_array_equal(_to_np(doc["sweep"][key][q]), lib[i, nb:], err_msg=f"{key} {q}")
-            np.testing.assert_array_equal(
-                _to_np(doc["sweep_braking"][key][q]), lib[i, :nb], err_msg=f"{key} {q}"
-            )
+            _same(_to_np(doc["sweep"][key][q]), lib[i, nb:], err_msg=f"{key} {q}")
+            _same(_to_np(doc["sweep_braking"][key][q]), lib[i, :nb], err_msg=f"{key} {q}")
         assert doc["sweep"][key]["valid"] == [bool(v) for v in np.asarray(out.valid)[i, nb:]]
         static = doc["static"][key]
-        np.testing.assert_array_equal(_to_np([static["delta_t"]]), np.asarray(st.delta_t)[i : i + 1])
-        np.testing.assert_array_equal(
-            _to_np([static["theta_t_deg"]]), np.degrees(np.asarray(st.theta_t))[i : i + 1]
-        )
+        _same(_to_np([static["delta_t"]]), np.asarray(st.delta_t)[i : i + 1])
+        _same(_to_np([static["theta_t_deg"]]), np.degrees(np.asarray(st.theta_t))[i : i + 1])
     # one number spelled out: DP of the P_w = 5000 Pa wheel at s = 0.5
-    assert doc["sweep"]["5000"]["DP"][2] == float(out.DP[2, nb + 2])
+    np.testing.assert_allclose(doc["sweep"]["5000"]["DP"][2], float(out.DP[2, nb + 2]), rtol=1e-13)
 
 
 def test_null_where_a_value_does_not_exist(doc):

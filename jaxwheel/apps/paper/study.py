@@ -154,7 +154,7 @@ def _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pres
     )
 
 
-@jw.jit(static_argnames=("options",))
+@jw.jit(static_argnames=("options",), profile="latency")
 def _study_core(soil, wheels, load, slips, options):
     """``jw.static_state`` and ``jw.sweep`` of the study as one compiled program.
 
