@@ -14,9 +14,15 @@ import tempfile
 # XLA's CPU compilation is most of the suite's time (~80 %, measured with jax.monitoring's
 # compile events), and the tests' small grids run in milliseconds: compile with LLVM's
 # cheap pipeline (about half the compile time; the values agree with an optimised build
-# to rounding: the golden tests hold at 1e-12). Set before JAX starts its CPU backend; a
-# user's own XLA_FLAGS come first and JAXWHEEL_TEST_FULL_OPT=1 keeps XLA's defaults.
-FAST_COMPILE_FLAGS = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+# to rounding: the golden tests hold at 1e-12) and XLA's legacy loop emitters, the
+# "latency" profile of jaxwheel._compile for every program (test_solver.py and
+# test_gradients_slip.py: 67 s -> 43 s). Set before JAX starts its CPU backend; a
+# user's own XLA_FLAGS come first and JAXWHEEL_TEST_FULL_OPT=1 keeps XLA's defaults
+# (the code generation users' sweeps get: run it so before a release).
+FAST_COMPILE_FLAGS = (
+    "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+    " --xla_cpu_use_fusion_emitters=false"
+)
 if not os.environ.get("JAXWHEEL_TEST_FULL_OPT"):
     os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE_FLAGS}".strip()
 
