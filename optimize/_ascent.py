@@ -1,15 +1,17 @@
-"""The projected multi-start ascent: a loop of one compiled, vmapped optax step.
+"""The projected multi-start ascent: a host loop of two compiled, vmapped programs.
 
 All starts step together (vmapped) on v = (u − u_start)/scale, u the logarithms of
 :data:`optimize._evaluation.FIELDS`. Each step takes the exact gradient of the merit
-η − ρ·penalty (the implicitly differentiated solvers), applies the injected optax
-transformation, and projects v back onto the start's box [v_lo, v_hi]. The loop stops
+η − ρ·penalty (the implicitly differentiated solvers) from the searches' one objective
+program (:func:`optimize._evaluation._merit_and_gradient`, the scan's and the
+bisection's too), then applies the injected optax transformation and projects v back
+onto the start's box [v_lo, v_hi] in a small program of its own. The loop stops
 when no start moves by ``tol`` in u, or after ``max_iter`` steps; every evaluated
 iterate is kept in the history.
 
-The loop runs on the host around one jitted step. A ``lax.while_loop`` would keep the
-whole loop in one compiled program, but XLA then compiles the step's gradient with
-other roundings: at an interior optimum, where dη/du cancels to ~1e-10, the reported
+The loop runs on the host around the two jitted programs. A ``lax.while_loop`` would
+keep the whole loop in one compiled program, but XLA then compiles the step's gradient
+with other roundings: at an interior optimum, where dη/du cancels to ~1e-10, the reported
 gradient moved by 4e-12 relative, against outputs held to 1e-12.
 """
 
@@ -23,41 +25,17 @@ import optax
 import jaxwheel as jw
 from jaxwheel import cached_call
 
-from ._constraints import admissible, penalty
-from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress, design
+from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress
 from ._step import default_optimizer
 
 
-def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
-    u = u_ref + scale * v
-    ev = objective.evaluate(soil, design(wheel, u), load, options)
-    # Outside the admissible set the value can be NaN; it is replaced by 0 there so the
-    # penalty alone steers. The core computes such lanes on finite placeholders, so the
-    # zero cotangent stays finite.
-    value = jnp.where(jnp.isfinite(ev.value), ev.value, 0.0)
-    merit = value - weight * penalty(ev)
-    return -merit, (ev, admissible(ev))
-
-
-@jw.jit(static_argnames=("options", "optimizer"), profile="latency")
-def _ascent_step(v, opt_state, u_ref, scale, v_lo, v_hi, problem, weight, *, options, optimizer):
-    """One projected optax step for every start (rows of v), value and gradient at v.
-
-    Compiled once per objective type, options, optimizer and dtype.
-    """
-    TRACE_COUNTS["ascent_step"] += 1
-    objective, soil, wheel, load = problem
-
-    def f(vi, ui, si):
-        return _neg_merit(vi, ui, si, objective, soil, wheel, load, weight, options)
-
-    (neg, (ev, ok)), grad = jax.vmap(jax.value_and_grad(f, has_aux=True))(v, u_ref, scale)
-    # A non-finite gradient (a lane outside every equilibrium) must not turn the iterate
-    # into NaN: that lane then holds still.
-    grad = jnp.where(jnp.isfinite(grad), grad, 0.0)
+@jw.jit(static_argnames=("optimizer",), profile="latency")
+def _projected_update(grad, opt_state, v, v_lo, v_hi, *, optimizer):
+    """One optax step of every start (rows of v) on the gradient ``grad``, projected onto
+    [v_lo, v_hi]: (the new v, the new optimizer state)."""
+    TRACE_COUNTS["projected_update"] += 1
     updates, opt_state = jax.vmap(optimizer.update)(grad, opt_state, v)
-    v_new = jnp.clip(optax.apply_updates(v, updates), v_lo, v_hi)  # projection
-    return v_new, opt_state, -neg, grad, ev, ok
+    return jnp.clip(optax.apply_updates(v, updates), v_lo, v_hi), opt_state
 
 
 @jw.jit(static_argnames=("optimizer",), profile="latency")
@@ -96,16 +74,15 @@ def ascent(
     v_hi = batcher.full((u_hi - u_start) / scale, fill=np.zeros(len(FIELDS))).astype(dtype)
     v = np.zeros_like(u_ref)
     w = np.asarray(weight, dtype)
-    static = dict(options=batcher.options, optimizer=optimizer)
+    static = dict(optimizer=optimizer)
     # The default step rule is one object per process; another transformation has no
-    # name that holds across processes, so its loop is compiled as usual.
-    static_key = f"{batcher.options!r}; default optimizer" if optimizer is default_optimizer() else None
-    state = cached_call(_init_state, (v,), dict(optimizer=optimizer), static_key)
+    # name that holds across processes, so its programs are compiled as usual.
+    static_key = "default optimizer" if optimizer is default_optimizer() else None
+    state = cached_call(_init_state, (v,), static, static_key)
     hist: dict[str, list] = {"u": [], "value": [], "ok": [], "grad_u": [], "ev": []}
     for it in range(max_iter):
-        v_new, state, _merit, grad, ev, ok = cached_call(
-            _ascent_step, (v, state, u_ref, sc, v_lo, v_hi, batcher.args, w), static, static_key
-        )
+        _merit, grad, ev, ok = batcher.merit_and_gradient(v, u_ref, sc, w)
+        v_new, state = cached_call(_projected_update, (grad, state, v, v_lo, v_hi), static, static_key)
         v_new = np.asarray(v_new)
         hist["u"].append((u_ref + sc * v)[:, idx])
         hist["value"].append(np.asarray(ev.value))

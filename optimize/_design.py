@@ -96,7 +96,7 @@ def optimal_design(
         if not isinstance(v, int) or not low <= v <= 100000:
             raise ValueError(f"optimal_design: {name} = {v!r} is outside the valid range [{low}, 100000]")
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(2 * n_starts, objective, soil, wheel, load, fields, options, dtype)
+    batch = Batcher(n_starts, objective, soil, wheel, load, fields, options, dtype)
     lo = np.log([box[f][0] for f in fields])
     hi = np.log([box[f][1] for f in fields])
     u_s = lo + (hi - lo) * np.random.default_rng(seed).random((n_samples, len(fields)))
@@ -119,7 +119,7 @@ def optimal_design(
         message = f"no admissible design among {n_samples} samples of the box: " + ", ".join(
             f"{k} fails at {v}" for k, v in counts.items()
         )
-        return no_optimum(common, batch.lanes_computed * objective.cost, np.zeros((0, len(fields))), message)
+        return no_optimum(common, batch.evaluations, np.zeros((0, len(fields))), message)
     chosen = list(good[np.argsort(-value_s[good])][:n_starts])
     chosen += [chosen[0]] * (n_starts - len(chosen))
     u_start = u_s[chosen]
@@ -128,7 +128,7 @@ def optimal_design(
         batch, u_start, np.tile(lo, (n_starts, 1)), np.tile(hi, (n_starts, 1)),
         np.tile((hi - lo) / 8.0, (n_starts, 1)), penalty_weight, max_iter, tol, callback, optimizer,
     )  # fmt: skip
-    evaluations = (batch.lanes_computed + 2 * hist["u"].shape[0] * n_starts) * objective.cost
+    evaluations = batch.evaluations
     at = best_iterate(hist)
     if at is None:
         raise AssertionError("unreachable: the starts are admissible")  # pragma: no cover

@@ -1,9 +1,18 @@
-"""The compiled design evaluation shared by the searches: inputs, design vectors, batches.
+"""The one compiled objective program of the searches: inputs, design vectors, batches.
 
 Every search works on all of :data:`FIELDS` as logarithms u (a field held fixed has a
 degenerate box), so the 1-D pressure search and the joint search share one compilation
-per objective type, options and dtype. Model evaluations are counted honestly: every
-lane computed counts, padding included (see :mod:`optimize._search1d`).
+per objective type, options, dtype and lane count. Every stage (the scan, the boundary
+bisection, the ascent) runs the same program, :func:`_merit_and_gradient`: the value and
+exact gradient of the merit with the objective's data, at one row of u per lane. A
+stage that needs no gradient still computes it: one program compiles in less time than
+two (issue 11: the forward program alone took 2.7 s to trace and 2 s to compile on the
+CLI's optimize-pressure), and a lane costs milliseconds.
+
+Model evaluations are counted honestly: every lane computed counts, padding included,
+and a lane is a value and a gradient, counted as two evaluations (the reverse pass
+through the implicit solves costs less than another forward solve, so this
+over-counts; see :mod:`optimize._search1d`).
 """
 
 from __future__ import annotations
@@ -20,7 +29,7 @@ import numpy as np
 import jaxwheel as jw
 from jaxwheel import ModelOptions, Wheel, cached_call, cast_tree, common_dtype, validate_inputs
 
-from ._constraints import admissible
+from ._constraints import admissible, penalty
 from ._objectives import ObjectiveEval
 
 DEFAULT_OPTIONS = ModelOptions()
@@ -40,16 +49,36 @@ def design(wheel: Wheel, u: jax.Array) -> Wheel:
     return wheel.replace(**{f: jnp.exp(u[i]) for i, f in enumerate(FIELDS)})
 
 
+def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
+    u = u_ref + scale * v
+    ev = objective.evaluate(soil, design(wheel, u), load, options)
+    # Outside the admissible set the value can be NaN; it is replaced by 0 there so the
+    # penalty alone steers. The core computes such lanes on finite placeholders, so the
+    # zero cotangent stays finite.
+    value = jnp.where(jnp.isfinite(ev.value), ev.value, 0.0)
+    merit = value - weight * penalty(ev)
+    return -merit, (ev, admissible(ev))
+
+
 @jw.jit(static_argnames=("options",), profile="latency")
-def _evaluate_batch(objective, soil, wheel, load, u, options):
-    """Objective and constraint data at each row of u (shape (L, 4): log P_w, D, b, h)."""
-    TRACE_COUNTS["evaluate_batch"] += 1
+def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
+    """Per lane (rows of v): the merit η − weight·penalty at u = u_ref + scale·v, its
+    gradient d(−merit)/dv, the objective's data and admissibility.
 
-    def one(ui):
-        ev = objective.evaluate(soil, design(wheel, ui), load, options)
-        return ev, admissible(ev)
+    ``problem`` = (objective, soil, wheel, load). A non-finite gradient (a lane outside
+    every equilibrium) is returned as 0, so that an ascent iterate holds still there
+    instead of turning into NaN. Compiled once per objective type, options, dtype and
+    lane count; "latency" profile (few lanes, a few dozen calls: compilation is the cost).
+    """
+    TRACE_COUNTS["merit_and_gradient"] += 1
+    objective, soil, wheel, load = problem
 
-    return jax.vmap(one)(u)
+    def f(vi, ui, si):
+        return _neg_merit(vi, ui, si, objective, soil, wheel, load, weight, options)
+
+    (neg, (ev, ok)), grad = jax.vmap(jax.value_and_grad(f, has_aux=True))(v, u_ref, scale)
+    grad = jnp.where(jnp.isfinite(grad), grad, 0.0)
+    return -neg, grad, ev, ok
 
 
 def prepare(soil, wheel, load, objective, options, torque):
@@ -91,7 +120,8 @@ def index(tree, i):
 
 
 class Batcher:
-    """Evaluates rows of u in fixed-size batches (one compilation), counting lanes."""
+    """Runs :func:`_merit_and_gradient` on ``lanes`` rows at a time (one compilation),
+    counting the lanes computed."""
 
     def __init__(self, lanes, objective, soil, wheel, load, fields, options, dtype):
         self.lanes = lanes
@@ -103,6 +133,12 @@ class Batcher:
         self.dtype = dtype
         self.lanes_computed = 0
 
+    @property
+    def evaluations(self) -> int:
+        """Model evaluations so far: two a lane (a value and a gradient) times the
+        objective's cost (module docstring)."""
+        return 2 * self.lanes_computed * self.args[0].cost
+
     def full(self, u: np.ndarray, fill: np.ndarray | None = None) -> np.ndarray:
         """Rows of the optimised fields embedded in rows of all FIELDS."""
         u = np.asarray(u, float).reshape(-1, len(self.fields))
@@ -110,20 +146,34 @@ class Batcher:
         out[:, self.index] = u
         return out
 
+    def merit_and_gradient(self, v, u_ref, scale, weight):
+        """:func:`_merit_and_gradient` on ``lanes`` rows (arrays of the batch dtype), through
+        the CLI's program cache: (merit, gradient, evaluation, admissible)."""
+        if np.shape(v)[0] != self.lanes:  # one lane count, one compiled program
+            raise ValueError(f"Batcher: {np.shape(v)[0]} rows given, the program runs {self.lanes} lanes")
+        self.lanes_computed += self.lanes
+        return cached_call(
+            _merit_and_gradient,
+            (v, u_ref, scale, self.args, weight),
+            dict(options=self.options),
+            repr(self.options),
+        )
+
     def __call__(self, u: np.ndarray) -> tuple[ObjectiveEval, np.ndarray]:
+        """The objective's data and admissibility at each row of the optimised fields."""
         u = self.full(u)
         n = u.shape[0]
         pad = (-n) % self.lanes
         if pad:
             u = np.concatenate([u, np.repeat(u[-1:], pad, axis=0)])
+        u = u.astype(self.dtype)
+        # At v = 0 and scale 1, u_ref + scale·v is u_ref exactly: the rows themselves.
+        shape = (self.lanes, len(FIELDS))
+        zeros, ones = np.zeros(shape, self.dtype), np.ones(shape, self.dtype)
+        weight = np.zeros((), self.dtype)
         outs = []
         for k in range(0, u.shape[0], self.lanes):
-            chunk = jnp.asarray(u[k : k + self.lanes], self.dtype)
-            outs.append(
-                cached_call(
-                    _evaluate_batch, (*self.args, chunk), dict(options=self.options), repr(self.options)
-                )
-            )
-            self.lanes_computed += self.lanes
+            _, _, ev, ok = self.merit_and_gradient(zeros, u[k : k + self.lanes], ones, weight)
+            outs.append((ev, ok))
         ev, ok = jax.tree_util.tree_map(lambda *xs: np.concatenate([np.asarray(x) for x in xs])[:n], *outs)
         return ev, ok

@@ -31,11 +31,13 @@ The answer is the best admissible point the ascent evaluated. Constraints named 
 interval edge are *active*. When no scan point is admissible, the result says which
 constraints fail where and carries no optimum (``valid = False``, ``design = None``).
 
-Model evaluations are counted honestly: one evaluation is one static plus one dynamic
-solve at one slip (an objective costs ``objective.cost`` of them); every lane computed
-counts, padding included; a value-and-gradient call counts as two evaluations (the
-reverse pass through the implicit solves costs less than another forward solve, so this
-over-counts).
+Every stage runs one compiled program, the value and gradient of the objective at
+``n_starts`` lanes (:func:`optimize._evaluation._merit_and_gradient`); the scan and the
+bisection use its values only. Model evaluations are counted honestly: one evaluation is
+one static plus one dynamic solve at one slip (an objective costs ``objective.cost`` of
+them); every lane computed counts, padding included, and a lane, being a value and a
+gradient, counts as two evaluations (the reverse pass through the implicit solves costs
+less than another forward solve, so this over-counts).
 """
 
 from __future__ import annotations
@@ -226,7 +228,7 @@ def optimal_pressure(
     p_lo, p_hi = check_bounds("P_w", *bounds)
     _check_counts(n_scan=(n_scan, 4), n_starts=(n_starts, 1), boundary_steps=(boundary_steps, 1))
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(2 * n_starts, objective, soil, wheel, load, ("P_w",), options, dtype)
+    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype)
 
     u_scan = np.linspace(math.log(p_lo), math.log(p_hi), n_scan)
     ev_scan, scan = _scan(batch, u_scan, callback)
@@ -241,7 +243,7 @@ def optimal_pressure(
     runs = _runs(scan["admissible"], scan["rigid"])
     if not runs:
         message = _no_admissible_message(u_scan, scan["violated"], p_lo, p_hi)
-        return no_optimum(common, batch.lanes_computed * objective.cost, np.zeros((0, 1)), message)
+        return no_optimum(common, batch.evaluations, np.zeros((0, 1)), message)
 
     chosen = _starts(runs, scan["objective"], n_starts)
     lo_edge, hi_edge = _boundaries(
@@ -255,7 +257,7 @@ def optimal_pressure(
     scale = np.full((n_starts, 1), 0.5 * (u_scan[-1] - u_scan[0]) / (n_scan - 1))
     optimizer = default_optimizer() if optimizer is None else optimizer
     hist = ascent(batch, u_start, u_lo, u_hi, scale, 0.0, max_iter, tol, callback, optimizer)
-    evaluations = (batch.lanes_computed + 2 * hist["u"].shape[0] * n_starts) * objective.cost
+    evaluations = batch.evaluations
     at = best_iterate(hist)
     if at is None:  # the ascent met no admissible point (cannot happen with admissible
         # starts, kept as a guard): report the failure.
@@ -280,12 +282,14 @@ def objective_curve(
     *,
     options: ModelOptions = DEFAULT_OPTIONS,
     torque: str | None = None,
-    lanes: int = 4,
+    lanes: int = 2,
 ) -> dict[str, np.ndarray]:
     """The objective and the constraint flags at each pressure [Pa] (for plots, checks).
 
     Returns arrays ``P_w``, ``objective``, ``admissible``, ``rigid`` and one boolean
-    array per constraint name (True: holds).
+    array per constraint name (True: holds). ``lanes`` pressures are evaluated at a time
+    by the searches' objective program; the default, 2, is :func:`optimal_pressure`'s
+    default ``n_starts``, so that the two share one compilation.
     """
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
     batch = Batcher(lanes, objective, soil, wheel, load, ("P_w",), options, dtype)

@@ -30,6 +30,12 @@ test fires first) by up to √ε·cond in the parameters. The fits are therefore
 is ill-conditioned: JᵀWJ's scaled eigenvalues span 1.9e-5 … 6.3, k_phi and n correlate at
 +0.9992), and ``message`` (which tolerance stopped the solver) is not compared.
 A deliberate change of the model's numbers regenerates these files in its own commit, saying why.
+
+One count was changed by hand since, the optimiser's ``evaluations`` (284 and 6000, from
+188 and 3120): from session 7 (issue 11) the scan and the boundary bisection run the
+ascent's value-and-gradient program, so their lanes count as two evaluations each, and
+the bisection runs ``n_starts`` lanes instead of 2·``n_starts``. Every other number of
+those files is still commit 5d45d48's.
 """
 
 from __future__ import annotations

@@ -174,7 +174,7 @@ def test_joint_design_beats_pressure_alone_and_matches_grid():
     assert res.objective >= best - 1e-6
     assert res.objective > one_d.objective  # b = 0.1 m is inside the box
     assert res.evaluations < 60 * 24 * objective.cost
-    if before.get("ascent_step"):
+    if before.get("merit_and_gradient"):
         assert _evaluation.TRACE_COUNTS == before  # 1-D and joint share one compilation
 
 
@@ -183,7 +183,9 @@ def test_optimiser_step_does_not_retrace():
     soil, wheel = jw.paper_soil(), jw.paper_wheel(5000.0)
     optimal_pressure(soil, wheel, load_of("earth"), EtaAtSlip(0.2), BOUNDS, options=TREAD)
     before = dict(_evaluation.TRACE_COUNTS)
-    assert before["ascent_step"] >= 1 and before["evaluate_batch"] >= 1
+    # one objective program for the scan, the bisection and the ascent; the optax step
+    assert before["merit_and_gradient"] >= 1 and before["projected_update"] >= 1
+    assert "evaluate_batch" not in before and "ascent_step" not in before
     res = optimal_pressure(
         soft_soil(), wheel, load_of("mars"), EtaAtSlip(0.35), (800.0, 9000.0), options=TREAD
     )
