@@ -44,6 +44,19 @@ COMMANDS = {
 BARE_IMPORT = [sys.executable, "-c", "import jaxwheel"]
 
 
+def _link_optimize(root: str) -> None:
+    """Make ``root``'s own optimize/ folder its ``jaxwheel.optimize``.
+
+    The editable install maps ``jaxwheel.optimize`` to *this* checkout's optimize/ folder
+    (pyproject.toml's package-dir), and that mapping outlives PYTHONPATH: without a
+    ``jaxwheel/optimize`` in the baseline, its ``jaxwheel`` would import this checkout's
+    ``optimize``. A symbolic link in the baseline's ``jaxwheel/`` is found first.
+    """
+    link = os.path.join(root, "jaxwheel", "optimize")
+    if os.path.isdir(os.path.join(root, "optimize")) and not os.path.exists(link):
+        os.symlink(os.path.join(root, "optimize"), link)
+
+
 def _env(cache_home: str | None, root: str | None = None) -> dict:
     env = dict(os.environ)
     env.pop("JAXWHEEL_NO_CACHE", None)
@@ -116,6 +129,8 @@ def measure(reps: int = 2, baselines: list[str] | None = None) -> dict:
     one; its result is under ``baselines[DIR]`` in the same form.
     """
     roots: list[str | None] = [None, *(os.path.abspath(b) for b in baselines or [])]
+    for root in roots[1:]:
+        _link_optimize(root)
     with tempfile.TemporaryDirectory(prefix="jaxwheel-cli-") as tmp:
         bare = _bare(reps, tmp, roots)
         cmds = {name: _command(name, reps, tmp, roots) for name in COMMANDS}
