@@ -20,7 +20,7 @@ from ._ascent import ascent
 from ._constraints import CONSTRAINTS, margins, violated
 from ._evaluation import DEFAULT_OPTIONS, FIELDS, Batcher, Progress, check_bounds, index, prepare
 from ._objectives import Objective
-from ._result import OptimumResult, best_iterate, no_optimum, optimum
+from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum
 from ._step import default_optimizer
 
 
@@ -45,6 +45,16 @@ def _active(fields, u_best, lo, hi, ev_best, tol: float, active_tol: float) -> l
     m = margins(ev_best)
     active += [name for name in CONSTRAINTS if name != "dynamic_equilibrium" and float(m[name]) < active_tol]
     return active
+
+
+def _samples(batch, u_s: np.ndarray, callback) -> dict:
+    """The start stage: objective, admissibility and failing constraints at each random
+    sample (rows of ``u_s``), as the result's ``scan`` record."""
+    ev_s, ok_s = batch(u_s)
+    if callback is not None:
+        callback("scan", len(u_s), len(u_s), None)
+    names = [violated(ev_s, j) for j in range(len(u_s))]
+    return {"x": np.exp(u_s), "objective": np.asarray(ev_s.value), "admissible": ok_s, "violated": names}
 
 
 def optimal_design(
@@ -100,22 +110,12 @@ def optimal_design(
     lo = np.log([box[f][0] for f in fields])
     hi = np.log([box[f][1] for f in fields])
     u_s = lo + (hi - lo) * np.random.default_rng(seed).random((n_samples, len(fields)))
-    ev_s, ok_s = batch(u_s)
-    if callback is not None:
-        callback("scan", n_samples, n_samples, None)
-    value_s = np.asarray(ev_s.value)
-    names_s = [violated(ev_s, j) for j in range(n_samples)]
-    common = dict(
-        objective_name=objective.name,
-        objective_description=objective.describe(),
-        torque=options.torque,
-        fields=fields,
-        bounds=box,
-        scan={"x": np.exp(u_s), "objective": value_s, "admissible": ok_s, "violated": names_s},
-    )
+    scan = _samples(batch, u_s, callback)
+    value_s, ok_s = scan["objective"], scan["admissible"]
+    common = common_fields(objective, options, fields, box, scan)
     good = np.nonzero(ok_s)[0]
     if good.size == 0:
-        counts = collections.Counter(n for ns in names_s for n in ns)
+        counts = collections.Counter(n for ns in scan["violated"] for n in ns)
         message = f"no admissible design among {n_samples} samples of the box: " + ", ".join(
             f"{k} fails at {v}" for k, v in counts.items()
         )
@@ -128,9 +128,8 @@ def optimal_design(
         batch, u_start, np.tile(lo, (n_starts, 1)), np.tile(hi, (n_starts, 1)),
         np.tile((hi - lo) / 8.0, (n_starts, 1)), penalty_weight, max_iter, tol, callback, optimizer,
     )  # fmt: skip
-    evaluations = batch.evaluations
     at = best_iterate(hist)
     if at is None:
         raise AssertionError("unreachable: the starts are admissible")  # pragma: no cover
     active = _active(fields, hist["u"][at], lo, hi, index(hist["ev"], at), tol, active_tol)
-    return optimum(common, hist, at, active, evaluations, np.exp(u_start), objective.name)
+    return optimum(common, hist, at, active, batch.evaluations, np.exp(u_start), objective.name)

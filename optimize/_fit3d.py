@@ -339,6 +339,13 @@ def fit_3d(
     dtype = jnp.result_type(float)
     loss = _loss_fn(names, soil_guess, wheel, options, _arrays(data, dtype))
     u, best, history = _run(loss, jnp.asarray(_to_u(names, soil_guess), dtype), optimizer, steps)
+    return _fit_result(data, wheel, soil_guess, names, options, u, (float(best), history, int(steps)), warn)
+
+
+def _fit_result(data, wheel, soil_guess, names, options, u, run, warn) -> Fit3DResult:
+    """The result at the best iterate u (``run`` = (its loss, the loss history, steps)):
+    the soil, its predictions on ``data`` and the inference of ``_fit3d_inference.py``."""
+    best, history, steps = run
     soil = _to_soil(np.asarray(u, np.float64), soil_guess, names)
     soil = jw.Soil(**{f: float(np.asarray(getattr(soil, f))) for f in SOIL_FIELDS})
     pred = predict(soil, wheel, data, options)
@@ -352,9 +359,9 @@ def fit_3d(
         wheel=wheel,
         model_options=options,
         rms={q: pred.rms[q] for q in QUANTITIES_3D if q in pred.rms},
-        loss=float(best),
+        loss=best,
         history=history,
-        steps=int(steps),
+        steps=steps,
         n_rows=data.n_rows,
         n_invalid=n_invalid,
         prediction=pred,

@@ -111,6 +111,19 @@ def public_history(hist) -> dict[str, np.ndarray]:
     return {"x": np.exp(hist["u"]), "objective": hist["value"], "admissible": hist["ok"]}
 
 
+def common_fields(objective, options, fields: tuple[str, ...], bounds: dict, scan: dict) -> dict:
+    """The fields every result of a search carries, optimum or not: what was optimised,
+    how, within which bounds, and the scan stage's record."""
+    return dict(
+        objective_name=objective.name,
+        objective_description=objective.describe(),
+        torque=options.torque,
+        fields=fields,
+        bounds=bounds,
+        scan=scan,
+    )
+
+
 def no_optimum(
     common: dict,
     evaluations: int,

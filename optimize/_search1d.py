@@ -55,7 +55,7 @@ from ._ascent import ascent
 from ._constraints import CONSTRAINTS, satisfied, violated
 from ._evaluation import DEFAULT_OPTIONS, Batcher, Progress, check_bounds, index, prepare
 from ._objectives import Objective
-from ._result import OptimumResult, best_iterate, no_optimum, optimum
+from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum
 from ._step import default_optimizer
 
 
@@ -232,14 +232,7 @@ def optimal_pressure(
 
     u_scan = np.linspace(math.log(p_lo), math.log(p_hi), n_scan)
     ev_scan, scan = _scan(batch, u_scan, callback)
-    common = dict(
-        objective_name=objective.name,
-        objective_description=objective.describe(),
-        torque=options.torque,
-        fields=("P_w",),
-        bounds={"P_w": (p_lo, p_hi)},
-        scan=scan,
-    )
+    common = common_fields(objective, options, ("P_w",), {"P_w": (p_lo, p_hi)}, scan)
     runs = _runs(scan["admissible"], scan["rigid"])
     if not runs:
         message = _no_admissible_message(u_scan, scan["violated"], p_lo, p_hi)
@@ -257,7 +250,12 @@ def optimal_pressure(
     scale = np.full((n_starts, 1), 0.5 * (u_scan[-1] - u_scan[0]) / (n_scan - 1))
     optimizer = default_optimizer() if optimizer is None else optimizer
     hist = ascent(batch, u_start, u_lo, u_hi, scale, 0.0, max_iter, tol, callback, optimizer)
-    evaluations = batch.evaluations
+    return _answer(common, hist, batch.evaluations, u_start, (lo_edge, hi_edge), tol, objective.name)
+
+
+def _answer(common, hist, evaluations, u_start, edges, tol, objective_name) -> OptimumResult:
+    """Stage 4's answer: the best admissible iterate, with the constraints (or bounds)
+    named at its interval's edges when it sits on one (within ``max(10·tol, 1e-9)``)."""
     at = best_iterate(hist)
     if at is None:  # the ascent met no admissible point (cannot happen with admissible
         # starts, kept as a guard): report the failure.
@@ -266,11 +264,10 @@ def optimal_pressure(
     it, k = at
     atol = max(10 * tol, 1e-9)
     active: list[str] = []
-    if abs(hist["u"][it, k, 0] - u_lo[k, 0]) <= atol:
-        active += lo_edge[k][1]
-    if abs(hist["u"][it, k, 0] - u_hi[k, 0]) <= atol:
-        active += hi_edge[k][1]
-    return optimum(common, hist, at, active, evaluations, np.exp(u_start), objective.name, " Pa")
+    for edge in edges:  # (u at the edge, names failing beyond it) of each start, by side
+        if abs(hist["u"][it, k, 0] - edge[k][0]) <= atol:
+            active += edge[k][1]
+    return optimum(common, hist, at, active, evaluations, np.exp(u_start), objective_name, " Pa")
 
 
 def objective_curve(
