@@ -154,8 +154,14 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     An executable that JAX's persistent cache loaded serialises incompletely on CPU (its
     reloaded copy fails: "Function ... not found"), so only a fresh compilation may be
     stored. The program is lowered under a name of its own, ``jit_<fn>_<key>``: JAX's
-    cache keys start with the module name, so it misses there and XLA compiles.
+    cache keys start with the module name, so it misses there and XLA compiles. If JAX's
+    cache does hold that name (a run stopped after JAX stored it and before the program
+    was: killed, interrupted, a full disk), the program is compiled once more under a
+    name with this process's id, so that the store heals instead of missing on every
+    later run.
     """
+    import os
+
     import jax
 
     if not _XLA_CACHE_HITS[1:]:
@@ -167,12 +173,15 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
 
     from ._compile import jit
 
-    program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
-    hits = _XLA_CACHE_HITS[0]
-    # The function's own compile profile ("latency" for the optimiser's programs):
-    # ``program`` calls ``fn`` traced, where only the outer program's options apply.
-    compiled = jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args).compile()
-    return compiled, _XLA_CACHE_HITS[0] == hits
+    for suffix in ("", f"_pid{os.getpid()}"):
+        program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}{suffix}"
+        hits = _XLA_CACHE_HITS[0]
+        # The function's own compile profile ("latency" for the optimiser's programs):
+        # ``program`` calls ``fn`` traced, where only the outer program's options apply.
+        compiled = jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args).compile()
+        if _XLA_CACHE_HITS[0] == hits:
+            return compiled, True
+    return compiled, False
 
 
 def _load_or_compile(key: str, fn, args: tuple, static: dict):

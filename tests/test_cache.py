@@ -119,5 +119,11 @@ def test_cached_call_keeps_the_compiled_program_between_processes(tmp_path):
 
     assert run() == ["1", "True", "1"]  # traced and compiled once, stored
     assert run() == ["0", "True", "1"]  # loaded: not traced
+    # A stored program lost while JAX's own cache kept it (a run killed in between): the
+    # next run compiles it afresh and stores it again, so the one after loads it.
+    for f in (tmp_path / "cache" / "jaxwheel" / "programs").glob("*.pickle"):
+        f.unlink()
+    assert run() == ["1", "True", "1"]
+    assert run() == ["0", "True", "1"]
     with pytest.raises(AssertionError):  # JAXWHEEL_NO_CACHE: enable returns None
         run(**{_cache.NO_CACHE_ENV: "1"})
