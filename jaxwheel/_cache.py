@@ -160,8 +160,6 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     name with this process's id, so that the store heals instead of missing on every
     later run.
     """
-    import os
-
     import jax
 
     if not _XLA_CACHE_HITS[1:]:

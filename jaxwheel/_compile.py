@@ -16,10 +16,11 @@ option off (e.g. to compare).
 **Two compile profiles.** A program is compiled for *throughput* (the default: the
 options above, XLA's optimising pipeline) or for *latency*: ``jit(fun,
 profile="latency")`` adds :data:`LATENCY_OPTIONS`, XLA's legacy loop emitters instead
-of its MLIR fusion emitters and LLVM at -O0. On the optimiser's value-and-gradient
-program that cut XLA's compilation from 20.3 s to 5.8 s, and a 10⁴-point sweep from
-8.7 s to 5.3 s, but that sweep then ran 223 µs a point instead of 46 (benchmarks/
-RESULTS.md, "session 7"). So "latency" is for programs that run few lanes a few times,
+of its MLIR fusion emitters and LLVM at -O0. On a vmapped value-and-gradient program
+of the optimiser's kind that cut XLA's compilation from 9.3 s to 5.6 s (it runs in 1.65
+instead of 1.13 ms a call), and on a 10⁴-point sweep from 4.3 s to 2.0 s, but that sweep
+then ran 218 µs a point instead of 40 (``python -m benchmarks.compile_profiles``,
+benchmarks/RESULTS.md, "session 7"). So "latency" is for programs that run few lanes a few times,
 where compilation is the whole cost: the optimiser's and the CLI applications'
 programs (``optimize``, ``jaxwheel.apps``). The library's sweeps stay "throughput".
 """
