@@ -18,9 +18,10 @@ in four stages (one function each below):
    and names the constraint that fails beyond it. The admissible interval of each start
    is thus known.
 4. **Gradient ascent** (:func:`optimize._ascent.ascent`). On u = log P_w (positivity by
-   reparametrisation), one compiled loop of optax steps (by default
+   reparametrisation), a host loop of optax steps (by default
    :func:`optimize._step.sign_step`, an Rprop variant, vmapped over the starts) uses the
-   exact gradient dη/du from the implicitly differentiated solvers and projects u back
+   exact gradient dη/du from the implicitly differentiated solvers (the stages' one
+   objective program) and projects u back
    onto its start's admissible interval. Rprop steps by the sign of the gradient,
    growing the step while the sign holds and halving it when it flips, so it needs no
    learning-rate tuning across objectives whose gradients differ by orders of
@@ -210,7 +211,7 @@ def optimal_pressure(
         optimizer: the optax transformation of the ascent, minimising −η on
             v = (log P_w − start)/(half a scan cell); default
             :func:`optimize._step.default_optimizer` (a sign step). Pass the same object
-            each call to reuse the compiled loop.
+            each call to reuse the compiled optax step.
         callback: ``callback(stage, done, total, best)`` for progress lines
             (stages ``"scan"``, ``"boundaries"``, ``"ascent"``).
 

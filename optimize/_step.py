@@ -62,7 +62,7 @@ def default_optimizer() -> optax.GradientTransformation:
     """The searches' default step rule: :func:`sign_step` with its default factors.
 
     The searches step on v = (u − u_start)/scale, so the first step is one scale (half a
-    scan cell for P_w). Cached: the compiled loop takes the transformation as a static
-    argument, so every call that uses the default shares one compilation.
+    scan cell for P_w). Cached: the compiled optax step takes the transformation as a
+    static argument, so every call that uses the default shares one compilation.
     """
     return sign_step()
