@@ -31,6 +31,7 @@ from ._forces import (
     section_forces,
     total_resistance,
     tractive_efficiency,
+    vertical_force,
 )
 from ._lateral import lateral_forces, slip_kinematics
 from ._load import Load
@@ -139,7 +140,7 @@ def _dynamic_residual(x, args, options):
     soil, wheel, load, static, slip, *beta = args
     g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
     if options.lateral == "none":
-        return section_forces(g, soil, wheel, options).Fz - load.W
+        return vertical_force(g, soil, wheel, options) - load.W
     return lateral_forces(g, soil, wheel, beta[0], options).sections.Fz - load.W
 
 

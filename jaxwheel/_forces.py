@@ -117,7 +117,7 @@ def seed_shear(on_flat, theta, sigma, j, soil):
     return (shear_stress(sigma, j, soil),)
 
 
-def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
+def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_only=False) -> dict:
     """The stress integrals over the quadrature rows, cut at the zeros of j(θ) of rates
     (α, β) (:mod:`jaxwheel._rows`), each row with its own ``quad_order``-point rule.
 
@@ -133,17 +133,23 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
     front and the rear arc, ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ; on the flat
     ∫τ/cos²θ and ∫σ_t tanθ/cos²θ, and σ_t; with τ_y also ∫τ_y, ∫τ_y sinθ (both arcs)
     and ∫τ_y/cos²θ, ∫τ_y tanθ/cos²θ (flat).
+
+    ``normal_only`` computes only what F_z needs (the root finds' residual): the arcs'
+    ∫(τ sinθ + σ cosθ) and σ_t; the flat's shear (which has no vertical component) and
+    the other integrals are skipped. The sums it keeps are the same operations.
     """
     rows = quadrature_rows(g, wheel, rates, options.quad_order)
     dtype = jnp.result_type(g.theta_f)
     sig_t = sigma_flat(g, soil, wheel)  # uniform over the flat
     zero = jnp.zeros_like(sig_t)
-    keys = ("fz", "hx", "sx", "ts")
+    keys = ("fz",) if normal_only else ("fz", "hx", "sx", "ts")
     out = {k + side: zero for k in keys for side in ("_rear", "_front")}
     lat = dict(fy=zero, mz=zero, flat_fy=zero, flat_mz=zero)
     flat_shear = zero
     for (on_flat, order), block in _row_blocks(rows).items():
         theta, w = _block_nodes(block, order, dtype)
+        if on_flat and normal_only:
+            continue
         if on_flat:
             # x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
             _, j = section_stress(FLAT, theta, g, soil, wheel, options)
@@ -160,7 +166,8 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
         taus = shear(False, theta, sigma, shear_displacement_arc(theta, g, wheel, options), soil)
         s, c = sin(theta), cos(theta)
         rear = np.array([row[0] == REAR_ARC for row in block])
-        for key, f in zip(keys, (taus[0] * s + sigma * c, taus[0] * c, sigma * s, taus[0]), strict=True):
+        integrands = (taus[0] * s + sigma * c, taus[0] * c, sigma * s, taus[0])
+        for key, f in zip(keys, integrands[: len(keys)], strict=True):
             per_row = jnp.sum(w * f, axis=-1)
             if rear.any():
                 out[key + "_rear"] = out[key + "_rear"] + jnp.sum(per_row[np.flatnonzero(rear)])
@@ -173,6 +180,8 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear) -> dict:
     # σ_t [tan²θ/2] = 0 exactly (σ_t uniform): taken as 0, not as its Gauss sum, whose
     # rounding residue ~ε σ_t tan²θ_t was the largest float32 error of T (docs/model.md).
     out.update(flat_shear=flat_shear, flat_moment=zero, sig_t=sig_t)
+    if normal_only:
+        return {k: out[k] for k in ("fz_front", "fz_rear", "sig_t")}
     if shear is not seed_shear:
         out.update(lat)
     return out
@@ -198,9 +207,13 @@ def assemble_sections(sums: dict, g: ContactGeometry, wheel: Wheel, options: Mod
     )
 
 
+@follows_options
 def vertical_force(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions) -> jax.Array:
-    """F_z [N] (eq 13): the residual of the dynamic solve needs only this."""
-    return section_forces(g, soil, wheel, options).Fz
+    """F_z [N] (eq 13), the residual of the dynamic solve: :func:`section_forces`' F_z
+    (front + flat + rear, the same sums) without the integrals F_z does not need."""
+    sums = contact_integrals(g, soil, wheel, options, shear_rates(g.slip, options), normal_only=True)
+    r, b = wheel.r, wheel.b
+    return r * b * sums["fz_front"] + sums["sig_t"] * b * g.l_t + r * b * sums["fz_rear"]
 
 
 @follows_options

@@ -192,3 +192,28 @@ def test_braking_lane_with_a_convex_cell_is_solved():
         assert bool(new.valid), solver
         assert float(new.z) == pytest.approx(float(old.z), rel=1e-12), solver
         assert abs(float(new.Fz) - 1.7538862853741009) <= 1e-10 * 1.7538862853741009, solver
+
+
+def test_residual_force_is_the_sections_vertical_force(paper):
+    """The dynamic residual's F_z (``vertical_force``: only the integrals F_z needs) is
+    ``section_forces``' F_z, on flexible, rigid, driving and braking lanes and on rut
+    depths from shallow to the sinkage limit: the skipped integrals feed no F_z term."""
+    from jaxwheel._dynamic import rut_depth
+    from jaxwheel._forces import section_forces, vertical_force
+    from jaxwheel._stress import contact_geometry
+
+    soil, wheels, load = paper
+    options = jw.ModelOptions()
+
+    def both(wheel, x, slip):
+        static = jw.solve_static(soil, wheel, load, options)
+        g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
+        return vertical_force(g, soil, wheel, options), section_forces(g, soil, wheel, options).Fz
+
+    x = jnp.asarray([0.2, 0.5, 0.8, 1.0])
+    slips = jnp.asarray([-0.6, -0.1, 0.0, 0.3, 0.9])
+    for wheel in (wheels[1], wheels[2], jw.Wheel.rigid_wheel(0.2, 0.1)):
+        f = jax.jit(jax.vmap(jax.vmap(lambda xi, si, w=wheel: both(w, xi, si), (None, 0)), (0, None)))
+        fz_residual, fz_sections = (np.asarray(v) for v in f(x, slips))
+        assert np.all(np.isfinite(fz_sections)) and np.all(fz_sections > 0)
+        np.testing.assert_allclose(fz_residual, fz_sections, rtol=1e-14, atol=0.0)
