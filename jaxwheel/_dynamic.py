@@ -33,7 +33,7 @@ from ._forces import (
     tractive_efficiency,
     vertical_force,
 )
-from ._lateral import lateral_forces, slip_kinematics
+from ._lateral import lateral_forces, lateral_vertical_force, slip_kinematics
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
@@ -141,7 +141,7 @@ def _dynamic_residual(x, args, options):
     g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
     if options.lateral == "none":
         return vertical_force(g, soil, wheel, options) - load.W
-    return lateral_forces(g, soil, wheel, beta[0], options).sections.Fz - load.W
+    return lateral_vertical_force(g, soil, wheel, beta[0], options) - load.W
 
 
 def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):

@@ -173,7 +173,7 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_o
                 out[key + "_rear"] = out[key + "_rear"] + jnp.sum(per_row[np.flatnonzero(rear)])
             if not rear.all():
                 out[key + "_front"] = out[key + "_front"] + jnp.sum(per_row[np.flatnonzero(~rear)])
-        if len(taus) > 1:
+        if len(taus) > 1 and not normal_only:
             lat["fy"] = lat["fy"] + jnp.sum(w * taus[1])
             lat["mz"] = lat["mz"] + jnp.sum(w * taus[1] * s)
     # The flat's normal-stress moment about the axle, ∫σ_t tanθ/cos²θ dθ over [−θ_t, θ_t], is

@@ -105,6 +105,17 @@ def shear_stresses(sigma, j_x, j_y, soil: Soil, options: ModelOptions) -> tuple[
     return tau_max * shear_mobilisation(j_x, soil.k), tau_max * shear_mobilisation(j_y, soil.k)
 
 
+def _shear_3d(g: ContactGeometry, wheel: Wheel, kin, options: ModelOptions):
+    """The 3-D model's shear for :func:`jaxwheel._forces.contact_integrals`: (τ_x, τ_y)
+    from the displacements at slip kinematics ``kin`` (the seed model's j is unused)."""
+
+    def shear(on_flat, theta, sigma, _j_seed, soil):
+        disp = displacement_flat if on_flat else displacement_arc
+        return shear_stresses(sigma, *disp(theta, g, wheel, kin), soil, options)
+
+    return shear
+
+
 @follows_options
 def lateral_forces(
     g: ContactGeometry, soil: Soil, wheel: Wheel, beta: jax.Array, options: ModelOptions
@@ -118,15 +129,25 @@ def lateral_forces(
     """
     r, b = wheel.r, wheel.b
     kin = slip_kinematics(g.slip, beta, options)
-
-    def shear(on_flat, theta, sigma, _j_seed, soil):
-        disp = displacement_flat if on_flat else displacement_arc
-        return shear_stresses(sigma, *disp(theta, g, wheel, kin), soil, options)
-
-    sums = contact_integrals(g, soil, wheel, options, kin[:2], shear)
+    sums = contact_integrals(g, soil, wheel, options, kin[:2], _shear_3d(g, wheel, kin, options))
     lever_flat = r - g.delta_t
     return LateralForces(
         sections=assemble_sections(sums, g, wheel, options),
         Fy_shear=r * b * sums["fy"] + lever_flat * b * sums["flat_fy"],
         Mz_shear=r * r * b * sums["mz"] + lever_flat**2 * b * sums["flat_mz"],
     )
+
+
+@follows_options
+def lateral_vertical_force(
+    g: ContactGeometry, soil: Soil, wheel: Wheel, beta: jax.Array, options: ModelOptions
+) -> jax.Array:
+    """F_z [N] of the 3-D model at slip angle β, the residual of its dynamic solve:
+    :func:`lateral_forces`' ``sections.Fz`` (the same sums) without the integrals F_z
+    does not need (the flat's shear, H, R_c, T, F_y, M_z;
+    :func:`jaxwheel._forces.vertical_force` for the seed model's)."""
+    kin = slip_kinematics(g.slip, beta, options)
+    shear = _shear_3d(g, wheel, kin, options)
+    sums = contact_integrals(g, soil, wheel, options, kin[:2], shear, normal_only=True)
+    r, b = wheel.r, wheel.b
+    return r * b * sums["fz_front"] + sums["sig_t"] * b * g.l_t + r * b * sums["fz_rear"]

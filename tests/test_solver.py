@@ -217,3 +217,29 @@ def test_residual_force_is_the_sections_vertical_force(paper):
         fz_residual, fz_sections = (np.asarray(v) for v in f(x, slips))
         assert np.all(np.isfinite(fz_sections)) and np.all(fz_sections > 0)
         np.testing.assert_allclose(fz_residual, fz_sections, rtol=1e-14, atol=0.0)
+
+
+def test_3d_residual_force_is_the_sections_vertical_force(paper):
+    """The same for the 3-D model at slip angles 0 … 60°: ``lateral_vertical_force`` is
+    ``lateral_forces``' ``sections.Fz`` (both lateral laws)."""
+    from jaxwheel._dynamic import rut_depth
+    from jaxwheel._lateral import lateral_forces, lateral_vertical_force
+    from jaxwheel._stress import contact_geometry
+
+    soil, wheels, load = paper
+    x = jnp.asarray([0.3, 0.7, 1.0])
+    slips = jnp.asarray([-0.4, 0.0, 0.5])
+    betas = jnp.asarray([0.0, 0.4, 1.05])
+    for lateral in ("isotropic", "ishigami"):
+        options = jw.ModelOptions(lateral=lateral)
+
+        def both(xi, si, bi, wheel=wheels[2], options=options):
+            static = jw.solve_static(soil, wheel, load, options)
+            g = contact_geometry(rut_depth(xi, wheel, static, options), soil, wheel, static, si)
+            fz = lateral_vertical_force(g, soil, wheel, bi, options)
+            return fz, lateral_forces(g, soil, wheel, bi, options).sections.Fz
+
+        grid = [a.ravel() for a in jnp.meshgrid(x, slips, betas, indexing="ij")]
+        fz_residual, fz_sections = (np.asarray(v) for v in jax.jit(jax.vmap(both))(*grid))
+        assert np.all(np.isfinite(fz_sections)) and np.all(fz_sections > 0)
+        np.testing.assert_allclose(fz_residual, fz_sections, rtol=1e-14, atol=0.0)
