@@ -212,6 +212,12 @@ def vertical_force(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelO
     """F_z [N] (eq 13), the residual of the dynamic solve: :func:`section_forces`' F_z
     (front + flat + rear, the same sums) without the integrals F_z does not need."""
     sums = contact_integrals(g, soil, wheel, options, shear_rates(g.slip, options), normal_only=True)
+    return normal_force(sums, g, wheel)
+
+
+def normal_force(sums: dict, g: ContactGeometry, wheel: Wheel) -> jax.Array:
+    """F_z = F_z,front + F_z,flat + F_z,rear [N] (eq 13) from :func:`contact_integrals`'
+    sums, in :class:`SectionForces`' order of terms (so the residuals' F_z is theirs)."""
     r, b = wheel.r, wheel.b
     return r * b * sums["fz_front"] + sums["sig_t"] * b * g.l_t + r * b * sums["fz_rear"]
 

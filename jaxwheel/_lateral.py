@@ -37,7 +37,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._forces import SectionForces, assemble_sections, contact_integrals
+from ._forces import SectionForces, assemble_sections, contact_integrals, normal_force
 from ._grousers import shear_radius
 from ._numerics import shear_mobilisation
 from ._options import ModelOptions
@@ -148,6 +148,6 @@ def lateral_vertical_force(
     :func:`jaxwheel._forces.vertical_force` for the seed model's)."""
     kin = slip_kinematics(g.slip, beta, options)
     shear = _shear_3d(g, wheel, kin, options)
-    sums = contact_integrals(g, soil, wheel, options, kin[:2], shear, normal_only=True)
-    r, b = wheel.r, wheel.b
-    return r * b * sums["fz_front"] + sums["sig_t"] * b * g.l_t + r * b * sums["fz_rear"]
+    return normal_force(
+        contact_integrals(g, soil, wheel, options, kin[:2], shear, normal_only=True), g, wheel
+    )
