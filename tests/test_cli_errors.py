@@ -218,3 +218,22 @@ def test_fit_missing_and_bad_files(capsys, tmp_path, monkeypatch):
     code, _, err = _main(["fit", str(tmp_path), "--D", "0.2", "--b", "0.1", "--rigid"], capsys)
     assert code == 2
     _assert_one_error_line(err)
+
+
+def test_the_command_exits_with_main_status_and_flushed_output(tmp_path):
+    """``python -m jaxwheel.cli`` (the ``jaxwheel`` script's entry, ``console_main``)
+    leaves by ``os._exit`` after ``main``: the status is main's and stderr is complete."""
+    import os
+    import subprocess
+    from pathlib import Path
+
+    env = dict(os.environ, JAXWHEEL_NO_CACHE="1", PYTHONPATH=str(Path(__file__).parents[1]))
+    argv = [sys.executable, "-m", "jaxwheel.cli", "optimize-pressure", "--preset", "paper"]
+    bad = subprocess.run(argv + ["--bounds", "2000", "1000"], env=env, capture_output=True, text=True,
+                         cwd=str(tmp_path), timeout=120)  # fmt: skip
+    assert bad.returncode == 2
+    assert bad.stderr.strip().endswith("need finite 0 < lower < upper") and bad.stdout == ""
+    # --help leaves through argparse's SystemExit (the usual exit), status 0, text on stdout
+    helped = subprocess.run(argv + ["--help"], env=env, capture_output=True, text=True,
+                            cwd=str(tmp_path), timeout=120)  # fmt: skip
+    assert helped.returncode == 0 and "--bounds" in helped.stdout

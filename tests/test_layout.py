@@ -50,8 +50,10 @@ def test_the_cli_is_the_package_the_entry_point_names():
     import jaxwheel.cli
 
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
-    assert scripts["jaxwheel"] == "jaxwheel.cli:main"
+    # console_main runs main and exits at once (jaxwheel.cli); main is what tests call
+    assert scripts["jaxwheel"] == "jaxwheel.cli:console_main"
     assert hasattr(jaxwheel.cli, "__path__") and callable(jaxwheel.cli.main)
+    assert callable(jaxwheel.cli.console_main)
 
 
 def test_optimize_installs_under_the_jaxwheel_name_only():

@@ -76,3 +76,30 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, IsADirectoryError, PermissionError) as err:
         print(f"jaxwheel {args.command}: error: {err}", file=sys.stderr)
         return 2
+
+
+def console_main() -> None:
+    """The ``jaxwheel`` command (and ``python -m jaxwheel.cli``): :func:`main`, then an
+    immediate exit with its status.
+
+    After the answer is written, JAX's exit handler (``jax._src.api.clean_up``: clearing
+    the backends and the caches) takes 0.5–0.7 s once a backend has started (measured on
+    a one-op program; 0.3–0.4 s after a bare ``import jax``): a fifth of a warm
+    ``optimize-pressure``. So the command waits for JAX's pending effects
+    (``jax.effects_barrier``, what JAX's other exit handler does), flushes its streams
+    and leaves with ``os._exit``. Everything the command writes is written and closed by
+    then: its files are written whole, and the compilation caches when a program is
+    compiled. ``main`` itself, which tests and scripts call, returns as usual; an
+    exception out of ``main`` exits the usual way too.
+    """
+    import os
+
+    code = main()
+    if "jax" in sys.modules:
+        sys.modules["jax"].effects_barrier()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (e.g. `| head`) or stream
+            pass
+    os._exit(code)

@@ -1,7 +1,5 @@
 """``python -m jaxwheel.cli``: the same as the ``jaxwheel`` command."""
 
-import sys
+from . import console_main
 
-from . import main
-
-sys.exit(main())
+console_main()
