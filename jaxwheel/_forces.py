@@ -147,9 +147,9 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_o
     lat = dict(fy=zero, mz=zero, flat_fy=zero, flat_mz=zero)
     flat_shear = zero
     for (on_flat, order), block in _row_blocks(rows).items():
-        theta, w = _block_nodes(block, order, dtype)
-        if on_flat and normal_only:
+        if on_flat and normal_only:  # the flat's F_z is σ_t b l_t: no nodes needed
             continue
+        theta, w = _block_nodes(block, order, dtype)
         if on_flat:
             # x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
             _, j = section_stress(FLAT, theta, g, soil, wheel, options)
