@@ -38,6 +38,7 @@ from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._ranges import TESTED_DOMAIN, in_range
+from ._implicit import solve_and_evaluate
 from ._root import first_root, first_root_newton, first_root_secant
 from ._slip_sinkage import dynamic_soil
 from ._soil import Soil
@@ -144,10 +145,11 @@ def _dynamic_residual(x, args, options):
     return lateral_vertical_force(g, soil, wheel, beta[0], options) - load.W
 
 
-def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
-    """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (z_max − δ_t) x⁴), found flag."""
-    dtype = jnp.result_type(wheel.D)
-    args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
+def _solve_rut_variable(args, options):
+    """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (z_max − δ_t) x⁴), found flag.
+
+    ``args`` = (soil, wheel, load, static, slip[, β]): :func:`_dynamic_residual`'s."""
+    dtype = jnp.result_type(args[1].D)
     zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
     if options.solver in ("secant", "newton"):
         # Quadrature by need: the scan and the first steps at ``coarse_order``, the
@@ -160,6 +162,16 @@ def _solve_rut_variable(soil, wheel, load, static, slip, beta, options):
         n_scan = options.scan_points
         return find(_dynamic_residual, options, n_scan, steps, zero, one, args, coarse, coarse_steps)
     return first_root(_dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args)
+
+
+def _contact_state(x, args, options):
+    """(F_z − W, (geometry, section forces, F_y, M_z)) at the solver's variable x: the
+    residual the root finder zeroes, evaluated with every force (:func:`solve_and_evaluate`)."""
+    soil, wheel, load, static, slip, *beta = args
+    beta = beta[0] if beta else jnp.zeros_like(slip)
+    g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
+    sec, Fy, Mz = _forces(g, soil, wheel, beta, options)
+    return sec.Fz - load.W, (g, sec, Fy, Mz)
 
 
 def efficiency_and_flags(DP, T, slip, r) -> tuple[jax.Array, jax.Array, jax.Array]:
@@ -232,9 +244,9 @@ def solve_dynamic(
     slip = jnp.asarray(slip, dtype)
     beta = jnp.asarray(slip_angle, dtype)
     soil = dynamic_soil(soil, slip, options)
-    x, found = _solve_rut_variable(soil, wheel, load, static, slip, beta, options)
-    g = contact_geometry(rut_depth(x, wheel, static, options), soil, wheel, static, slip)
-    sec, Fy, Mz = _forces(g, soil, wheel, beta, options)
+    # The seed model's solve takes no slip angle (its graph stays the seed's).
+    args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
+    _, found, (g, sec, Fy, Mz) = solve_and_evaluate(_solve_rut_variable, _contact_state, options, args)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
     found = found & (jnp.abs(sec.Fz - load.W) <= balance_tol)
     R_w = flexing_resistance(wheel, static.theta_t, static.delta_t)

@@ -243,3 +243,94 @@ def test_3d_residual_force_is_the_sections_vertical_force(paper):
         fz_residual, fz_sections = (np.asarray(v) for v in jax.jit(jax.vmap(both))(*grid))
         assert np.all(np.isfinite(fz_sections)) and np.all(fz_sections > 0)
         np.testing.assert_allclose(fz_residual, fz_sections, rtol=1e-14, atol=0.0)
+
+
+def _cubic_find(args, options):
+    return jw.first_root_secant(_cubic, options, 12, 8, jnp.asarray(0.0), jnp.asarray(2.0), args)
+
+
+def _cubic_outputs(x, args, options):
+    # g = the cubic residual; outputs y = (x² q, p + x): both depend on x and on the args.
+    p, q = args
+    return _cubic(x, args, options), (x**2 * q, p + x)
+
+
+def test_solve_and_evaluate_gradient_is_the_closed_form():
+    """One VJP of the outputs gives their total derivative through the root (the implicit
+    function theorem, jaxwheel._implicit): against dx/dp = −x/g', dx/dq = 1/g', g' = 3x² + p."""
+    from jaxwheel._implicit import solve_and_evaluate
+
+    def objective(p, q):
+        x, found, (y1, y2) = solve_and_evaluate(_cubic_find, _cubic_outputs, _Perturb(0.0), (p, q))
+        return 2.0 * y1 + 3.0 * y2 + 5.0 * x
+
+    p, q = 0.7, 0.9
+    x = _cubic_root(p, q)
+    dxdp, dxdq = -x / (3 * x**2 + p), 1.0 / (3 * x**2 + p)
+    # d/dp [2 x² q + 3 (p + x) + 5 x] and d/dq likewise, with x = x(p, q).
+    want_p = 2 * 2 * x * q * dxdp + 3 * (1 + dxdp) + 5 * dxdp
+    want_q = 2 * (x**2 + 2 * x * q * dxdq) + 3 * dxdq + 5 * dxdq
+    gp, gq = jax.grad(objective, argnums=(0, 1))(jnp.asarray(p), jnp.asarray(q))
+    assert float(gp) == pytest.approx(want_p, rel=1e-12)
+    assert float(gq) == pytest.approx(want_q, rel=1e-12)
+    # The same under vmap (the dynamic solve's lanes) and reverse over reverse.
+    ps, qs = jnp.asarray([0.7, 1.3]), jnp.asarray([0.9, 0.4])
+    gps, _ = jax.vmap(jax.grad(objective, argnums=(0, 1)))(ps, qs)
+    assert float(gps[0]) == pytest.approx(want_p, rel=1e-12)
+    h = jax.jacrev(jax.grad(objective))(jnp.asarray(p), jnp.asarray(q))
+    step = 1e-5
+    fd = (jax.grad(objective)(p + step, q) - jax.grad(objective)(p - step, q)) / (2 * step)
+    assert float(h) == pytest.approx(float(fd), rel=1e-7)
+
+
+def test_solve_and_evaluate_without_a_root_passes_only_the_outputs_partials():
+    """No sign change: the placeholder x = hi carries no root gradient; the outputs keep
+    their partial derivatives at it (y2 = p + x: dy2/dp = 1, dy1/dq = x² = 4)."""
+    from jaxwheel._implicit import solve_and_evaluate
+
+    def y(p, q):
+        x, found, (y1, y2) = solve_and_evaluate(_cubic_find, _cubic_outputs, _Perturb(0.0), (p, q))
+        return y1 + y2, found
+
+    (gp, gq), found = jax.grad(y, argnums=(0, 1), has_aux=True)(jnp.asarray(0.5), jnp.asarray(20.0))
+    assert not bool(found)
+    assert float(gp) == 1.0 and float(gq) == 4.0
+
+
+def test_dynamic_gradient_matches_the_separate_implicit_solve(paper):
+    """The dynamic solve's one-VJP gradient (solve_and_evaluate) equals the gradient of the
+    root finder's own implicit VJP followed by the forces differentiated separately (the
+    construction before issue 11's session 8), on every Performance output, 2-D and 3-D."""
+    from jaxwheel._dynamic import _contact_state, _solve_rut_variable
+
+    soil, wheels, load = paper
+    wheel = wheels[2]
+    slips = jnp.asarray([-0.4, 0.1, 0.6])
+
+    def separate(args, options):
+        x, found = _solve_rut_variable(args, options)  # the finder's custom VJP
+        return x, found, _contact_state(x, args, options)[1]
+
+    for options, beta in ((jw.ModelOptions(), None), (jw.ModelOptions(lateral="ishigami"), 0.35)):
+
+        def total(params, solve, options=options, beta=beta):
+            P, k_phi, n = params
+            w, so = wheel.replace(P_w=P), soil.replace(k_phi=k_phi, n=n)
+            static = jw.solve_static(so, w, load, options)
+
+            def lane(s):
+                args = (so, w, load, static, s) + (() if beta is None else (jnp.asarray(beta),))
+                _, _, (g, sec, Fy, Mz) = solve(args, options)
+                return g.z * 1e3 + sec.H + sec.T + sec.R_c + Fy + Mz
+
+            return jnp.sum(jax.vmap(lane)(slips))
+
+        from jaxwheel._implicit import solve_and_evaluate
+
+        one_vjp = lambda a, o: solve_and_evaluate(_solve_rut_variable, _contact_state, o, a)  # noqa: E731
+        x0 = (jnp.asarray(5000.0), soil.k_phi, soil.n)
+        g_new = jax.jit(jax.grad(lambda p: total(p, one_vjp)))(x0)
+        g_old = jax.jit(jax.grad(lambda p: total(p, separate)))(x0)
+        for a, b in zip(g_new, g_old):
+            assert np.isfinite(float(b)) and float(b) != 0.0
+            assert float(a) == pytest.approx(float(b), rel=1e-12)

@@ -1,0 +1,83 @@
+"""A root and the quantities evaluated at it, differentiated implicitly in one VJP.
+
+A solve x*(a) with g(x*, a) = 0 is usually followed by outputs y = h(x*, a) evaluated at
+the root (the dynamic solve: the section forces at the rut depth, of which g = F_z − W
+is one). Differentiating the root finder's implicit VJP and h separately linearises g
+twice at the same point: once in the finder's backward pass, once inside h, which
+computes F_z again. :func:`solve_and_evaluate` instead linearises h once and takes both
+cotangents from it (docs/model.md, "Speed of one evaluation"):
+
+    ȳ·dy/da = ȳ·∂h/∂a + x̄_tot·dx*/da,   x̄_tot = x̄ + ȳ·∂h/∂x,
+    dx*/da = −(∂g/∂x)⁻¹ ∂g/∂a,
+
+where ∂g/∂x and ∂g/∂a come from the same VJP of h with the cotangent 1 on g and 0 on y.
+The two cotangents run as one batch (``jax.vmap`` of the VJP), so the transposed program
+is traced once. The iterations of the finder are never differentiated (the implicit
+function theorem; jaxopt ``implicit_diff``, optimistix ``_ad.py``), and forward mode is
+ruled out as for every ``jax.custom_vjp``.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+
+#: ``find(args, options) -> (x, found)``: the root finder (not differentiated).
+Finder = Callable[[Any, Any], tuple[jax.Array, jax.Array]]
+#: ``evaluate(x, args, options) -> (g, outputs)``: the residual g(x, args) (zero at the
+#: root ``find`` returns) and the outputs at x.
+Evaluator = Callable[[jax.Array, Any, Any], tuple[jax.Array, Any]]
+
+
+@functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2))
+def solve_and_evaluate(find: Finder, evaluate: Evaluator, options: Any, args: Any):
+    """(x*, found, outputs): x* from ``find(args, options)`` and ``evaluate``'s outputs at it.
+
+    ``find`` and ``evaluate`` are module-level functions closing over no arrays and
+    ``options`` is static (hashable). ``evaluate``'s residual must be the residual whose
+    root ``find`` returns, to rounding: its derivative ∂g/∂x is the one the implicit
+    function theorem divides by. Where ``found`` is False, or ∂g/∂x is zero or not
+    finite, the root contributes no gradient (the outputs keep their own partial
+    derivatives at the placeholder x; mask them as :func:`jaxwheel.solve_dynamic` does).
+    Reverse-mode differentiable in the float leaves of ``args``.
+    """
+    x, found = find(args, options)
+    return x, found, evaluate(x, args, options)[1]
+
+
+def _solve_and_evaluate_fwd(find, evaluate, options, args):
+    x, found = find(args, options)
+    (g, outputs), vjp_h = jax.vjp(lambda x_, a_: evaluate(x_, a_, options), x, args)
+    return (x, found, outputs), (x, found, g, outputs, vjp_h)
+
+
+def _solve_and_evaluate_bwd(find, evaluate, options, saved, cotangents):
+    x, found, g, outputs, vjp_h = saved
+    x_bar, _, y_bar = cotangents
+    # Row 0: the outputs' cotangent (g's zero); row 1: g's unit cotangent (the outputs' zero).
+    g_rows = jnp.stack([jnp.zeros_like(g), jnp.ones_like(g)])
+    y_rows = jax.tree_util.tree_map(lambda t: jnp.stack([t, jnp.zeros_like(t)]), _dense(y_bar, outputs))
+    xs_bar, as_bar = jax.vmap(vjp_h)((g_rows, y_rows))
+    g_x = xs_bar[1]
+    x_total = x_bar + xs_bar[0]
+    ok = found & (g_x != 0) & jnp.isfinite(g_x)
+    lam = jnp.where(ok, -x_total / jnp.where(ok, g_x, 1.0), 0.0)
+    # Boolean leaves of ``args`` (flags) have float0 cotangents: pass them through.
+    args_bar = jax.tree_util.tree_map(
+        lambda t: t if t.dtype == jax.dtypes.float0 else t[0] + lam * t[1], as_bar
+    )
+    return (args_bar,)
+
+
+def _dense(cotangent, primal):
+    """The cotangent with symbolic zeros (``None``) replaced by zero arrays."""
+    return jax.tree_util.tree_map(
+        lambda t, p: jnp.zeros_like(p) if t is None else t, cotangent, primal, is_leaf=lambda t: t is None
+    )
+
+
+solve_and_evaluate.defvjp(_solve_and_evaluate_fwd, _solve_and_evaluate_bwd)
