@@ -33,12 +33,12 @@ from ._forces import (
     tractive_efficiency,
     vertical_force,
 )
+from ._implicit import solve_and_evaluate
 from ._lateral import lateral_forces, lateral_vertical_force, slip_kinematics
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
 from ._ranges import TESTED_DOMAIN, in_range
-from ._implicit import solve_and_evaluate
 from ._root import first_root, first_root_newton, first_root_secant
 from ._slip_sinkage import dynamic_soil
 from ._soil import Soil

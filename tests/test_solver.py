@@ -297,6 +297,13 @@ def test_solve_and_evaluate_without_a_root_passes_only_the_outputs_partials():
     assert float(gp) == 1.0 and float(gq) == 4.0
 
 
+def _one_vjp(args, options):
+    from jaxwheel._dynamic import _contact_state, _solve_rut_variable
+    from jaxwheel._implicit import solve_and_evaluate
+
+    return solve_and_evaluate(_solve_rut_variable, _contact_state, options, args)
+
+
 def test_dynamic_gradient_matches_the_separate_implicit_solve(paper):
     """The dynamic solve's one-VJP gradient (solve_and_evaluate) equals the gradient of the
     root finder's own implicit VJP followed by the forces differentiated separately (the
@@ -325,12 +332,9 @@ def test_dynamic_gradient_matches_the_separate_implicit_solve(paper):
 
             return jnp.sum(jax.vmap(lane)(slips))
 
-        from jaxwheel._implicit import solve_and_evaluate
-
-        one_vjp = lambda a, o: solve_and_evaluate(_solve_rut_variable, _contact_state, o, a)  # noqa: E731
         x0 = (jnp.asarray(5000.0), soil.k_phi, soil.n)
-        g_new = jax.jit(jax.grad(lambda p: total(p, one_vjp)))(x0)
-        g_old = jax.jit(jax.grad(lambda p: total(p, separate)))(x0)
-        for a, b in zip(g_new, g_old):
+        g_new = jax.jit(jax.grad(lambda p, total=total: total(p, _one_vjp)))(x0)
+        g_old = jax.jit(jax.grad(lambda p, total=total: total(p, separate)))(x0)
+        for a, b in zip(g_new, g_old, strict=True):
             assert np.isfinite(float(b)) and float(b) != 0.0
             assert float(a) == pytest.approx(float(b), rel=1e-12)
