@@ -37,7 +37,13 @@ def _scan(residual, options, scan_points, lo, hi, args):
     """The first cell [a, b] of a ``scan_points`` scan of [lo, hi] with g(a) < 0 ≤ g(b)."""
     t = jnp.asarray(np.linspace(0.0, 1.0, scan_points), dtype=lo.dtype)
     xs = lo + (hi - lo) * t
-    gs = jax.vmap(lambda x: residual(x, args, options))(xs)
+    return first_cell(xs, jax.vmap(lambda x: residual(x, args, options))(xs))
+
+
+def first_cell(xs, gs):
+    """(a, b, g(a), g(b), found): the first cell of a scan (points ``xs``, increasing;
+    residuals ``gs``) with g(a) < 0 ≤ g(b). ``found`` needs a non-negative point and
+    every residual finite."""
     nonneg = gs >= 0
     found = jnp.any(nonneg) & jnp.all(jnp.isfinite(gs))
     first = jnp.argmax(nonneg)  # index of the first g >= 0 (0 when none)
@@ -48,7 +54,12 @@ def _scan(residual, options, scan_points, lo, hi, args):
 
 
 def _bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, args):
-    a, b, ga, gb, found = _scan(residual, options, scan_points, lo, hi, args)
+    cell = _scan(residual, options, scan_points, lo, hi, args)
+    return _refine(residual, options, refine_steps, *cell, hi, args)
+
+
+def _refine(residual, options, refine_steps, a, b, ga, gb, found, hi, args):
+    """``refine_steps`` Illinois steps in the cell [a, b]: (x, found), x = hi if not found."""
 
     def step(_, state):
         # Illinois (modified regula falsi): keeps the bracket g(a) < 0 <= g(b) and halves
@@ -277,7 +288,12 @@ def _first_root_fwd(residual, options, scan_points, refine_steps, lo, hi, args):
 
 def _first_root_bwd(residual, options, scan_points, refine_steps, saved, cotangents):
     x, found, lo, hi, args = saved
-    x_bar, _ = cotangents
+    args_bar = _implicit_args_bar(residual, options, x, found, args, cotangents[0])
+    return jnp.zeros_like(lo), jnp.zeros_like(hi), args_bar
+
+
+def _implicit_args_bar(residual, options, x, found, args, x_bar):
+    """The cotangent of ``args`` for the root x (implicit function theorem; zero where not found)."""
     # One VJP of g at the solution gives both ∂g/∂x and ∂g/∂args (cotangent 1); the
     # implicit function theorem then scales the latter by λ = −x̄ / (∂g/∂x).
     _, vjp_g = jax.vjp(lambda x_, a_: residual(x_, a_, options), x, args)
@@ -285,11 +301,40 @@ def _first_root_bwd(residual, options, scan_points, refine_steps, saved, cotange
     ok = found & (g_x != 0) & jnp.isfinite(g_x)
     lam = jnp.where(ok, -x_bar / jnp.where(ok, g_x, 1.0), 0.0)
     # Boolean leaves of ``args`` (flags) have float0 cotangents: pass them through.
-    args_bar = jax.tree_util.tree_map(lambda t: t if t.dtype == jax.dtypes.float0 else lam * t, g_args)
-    return jnp.zeros_like(lo), jnp.zeros_like(hi), args_bar
+    return jax.tree_util.tree_map(lambda t: t if t.dtype == jax.dtypes.float0 else lam * t, g_args)
 
 
 first_root.defvjp(_first_root_fwd, _first_root_bwd)
+
+
+@functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2))
+def first_root_of_scan(
+    residual: Residual, options: Any, refine_steps: int, xs: jax.Array, gs: jax.Array, args: Any
+) -> tuple[jax.Array, jax.Array]:
+    """:func:`first_root` on a scan already evaluated: ``xs`` the scan points (increasing,
+    xs[-1] the bracket's upper end) and ``gs`` = residual(xs, args, options).
+
+    For a caller that needs the scan's values for something else too (the static solve's
+    largest load, :func:`jaxwheel.solve_static`), so the residual is evaluated once at
+    each point. The same cell, Illinois steps, outputs and implicit VJP as
+    :func:`first_root`; the cotangents of ``xs`` and ``gs`` are zero (the root depends on
+    the scan only through which cell it picks).
+    """
+    return _refine(residual, options, refine_steps, *first_cell(xs, gs), xs[-1], args)
+
+
+def _first_root_of_scan_fwd(residual, options, refine_steps, xs, gs, args):
+    x, found = _refine(residual, options, refine_steps, *first_cell(xs, gs), xs[-1], args)
+    return (x, found), (x, found, xs, gs, args)
+
+
+def _first_root_of_scan_bwd(residual, options, refine_steps, saved, cotangents):
+    x, found, xs, gs, args = saved
+    args_bar = _implicit_args_bar(residual, options, x, found, args, cotangents[0])
+    return jnp.zeros_like(xs), jnp.zeros_like(gs), args_bar
+
+
+first_root_of_scan.defvjp(_first_root_of_scan_fwd, _first_root_of_scan_bwd)
 
 
 @functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2, 3, 7, 8))

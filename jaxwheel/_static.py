@@ -10,7 +10,7 @@ circular arcs beside it (2 F_s):
     z0  = (P_w / (k_c/L + k_φ))^{1/n},  L = min(l_t, b)                    (eq 4)
 
 The unknown is solved as the deflection angle θ_t ∈ [0.5°, 90°] (a scan uniform in θ_t
-resolves small deflections well), by :func:`jaxwheel.first_root`, in two brackets
+resolves small deflections well), by :func:`jaxwheel.first_root`'s cell and Illinois steps, in two brackets
 split at the kink of F_z0 where l_t = b (eq 4), 128 scan points each. If the
 residual is already non-negative at θ_t = 0.5°, the smallest root lies below the cut and
 the wheel is rigid (Sec 3.1): δ_t = l_t = θ_t = 0 and z0 is Bekker's closed form with
@@ -36,7 +36,7 @@ from ._load import Load
 from ._numerics import safe_div, safe_pow, safe_sqrt
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._pytree import pytree_dataclass
-from ._root import first_root
+from ._root import first_root_of_scan
 from ._soil import Soil
 from ._trig import follows_options, sin
 from ._wheel import Wheel
@@ -160,12 +160,14 @@ def _brackets(wheel: Wheel, dtype):
     return ((cut, kink_angle(wheel)), (kink_angle(wheel), jnp.asarray(np.pi / 2, dtype)))
 
 
-def flexible_max_load(soil: Soil, wheel: Wheel) -> jax.Array:
-    """max F_z0 over θ_t ∈ [0.5°, 90°] [N]: two 128-point scans split at the kink l_t = b."""
+def static_scan(soil: Soil, wheel: Wheel) -> tuple[jax.Array, jax.Array]:
+    """(θ_t, F_z0(θ_t)): the static scan, :data:`STATIC_SCAN_POINTS` points in each of the
+    two brackets split at the kink l_t = b, shape (2, STATIC_SCAN_POINTS). Both the root
+    find (its first cell) and the largest load (its maximum) read it."""
     dtype = jnp.result_type(wheel.D)
     t = jnp.asarray(np.linspace(0.0, 1.0, STATIC_SCAN_POINTS), dtype)
-    thetas = jnp.concatenate([a + (b - a) * t for a, b in _brackets(wheel, dtype)])
-    return jnp.max(jax.vmap(lambda th: static_load(th, soil, wheel))(thetas))
+    thetas = jnp.stack([a + (b - a) * t for a, b in _brackets(wheel, dtype)])
+    return thetas, jax.vmap(jax.vmap(lambda th: static_load(th, soil, wheel)))(thetas)
 
 
 @follows_options
@@ -202,25 +204,20 @@ def solve_static(
             bottomed_out=jnp.zeros((), bool),
             max_load=rigid_max_load(soil, wheel),
         )
-    cut = jnp.asarray(RIGID_CUT_RAD, dtype)
-    # The residual at the cut decides rigidity: F_z0 → 0 as θ_t → 0 (k_c ≥ 0), so a
-    # non-negative residual here means the smallest root lies below 0.5°.
-    below_cut = _static_residual(cut, (soil, wheel, load), options) >= 0
-    # The smallest root: first in [0.5°, θ_kink], else in [θ_kink, 90°].
-    (lo1, hi1), (lo2, hi2) = _brackets(wheel, dtype)
-    roots = [
-        first_root(
-            _static_residual,
-            options,
-            STATIC_SCAN_POINTS,
-            options.refine_steps,
-            lo,
-            hi,
-            (soil, wheel, load),
-        )
-        for lo, hi in ((lo1, hi1), (lo2, hi2))
-    ]
-    (theta_1, found_1), (theta_2, found_2) = roots
+    args = (soil, wheel, load)
+    # One scan serves the rigidity test, both brackets' first cells and the largest load.
+    thetas, loads = static_scan(soil, wheel)
+    # The residual at the cut (the scan's first point) decides rigidity: F_z0 → 0 as
+    # θ_t → 0 (k_c ≥ 0), so a non-negative residual here means the smallest root lies
+    # below 0.5°.
+    below_cut = loads[0, 0] - load.W >= 0
+
+    # The smallest root: first in [0.5°, θ_kink], else in [θ_kink, 90°]; the Illinois
+    # steps run on both brackets as one batch.
+    def root(xs, fz):
+        return first_root_of_scan(_static_residual, options, options.refine_steps, xs, fz - load.W, args)
+
+    (theta_1, theta_2), (found_1, found_2) = jax.vmap(root)(thetas, loads)
     theta_t = jnp.where(found_1, theta_1, theta_2)
     found = found_1 | found_2
     rigid = below_cut
@@ -239,5 +236,5 @@ def solve_static(
         rigid=rigid,
         feasible=feasible,
         bottomed_out=flexible & (delta_t > wheel.h),
-        max_load=jnp.where(rigid, rigid_max_load(soil, wheel), flexible_max_load(soil, wheel)),
+        max_load=jnp.where(rigid, rigid_max_load(soil, wheel), jnp.max(loads)),
     )
