@@ -1,6 +1,6 @@
 """CLI start-up: wall time of each command cold and warm against a bare ``import jaxwheel``.
 
-    python -m benchmarks.cli_startup [--reps 2] [--json PATH] [--baseline DIR ...]
+    python -m benchmarks.cli_startup [--reps 2] [--cold-reps 1] [--json PATH] [--baseline DIR ...]
 
 Every figure is a fresh ``python`` process started from the current directory (run it
 from the checkout's root, so that its ``jaxwheel`` is the one measured), timed by wall
@@ -12,6 +12,10 @@ machine shared with other work the CPU time moves less than the wall time):
 * **cold**: the command with ``JAXWHEEL_NO_CACHE`` unset and ``XDG_CACHE_HOME`` pointed at
   a new, empty temporary directory, so the persistent compilation cache starts empty;
 * **warm**: the same command again (``reps`` times, best kept) with the same cache dir.
+
+With ``--cold-reps N`` each checkout runs the cold command N times, each with a new empty
+cache directory, interleaved; the best is reported (and the median beside it in the JSON
+and the table), and the warm runs use the first run's cache.
 
 The commands are issue 11's: ``optimize-pressure --preset paper --slip 0.2 --torque tread
 --bounds 1000 30000`` and ``paper --out <tmp>``, run as ``python -m jaxwheel.cli ...``.
@@ -28,6 +32,7 @@ import argparse
 import json
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -95,22 +100,28 @@ def _best(runs: list[tuple[float, float]]) -> tuple[float, float]:
     return min(runs)
 
 
-def _command(name: str, reps: int, tmp: str, roots: list[str | None]) -> list[dict]:
-    """Cold, then ``reps`` warm runs of one command in each checkout, interleaved."""
-    caches = [tempfile.mkdtemp(prefix=f"cache-{name}-", dir=tmp) for _ in roots]
-    envs = [_env(c, r) for c, r in zip(caches, roots, strict=True)]
-    cold = [timed(_cli(name, tempfile.mkdtemp(dir=tmp)), e, r) for e, r in zip(envs, roots, strict=True)]
+def _command(name: str, reps: int, tmp: str, roots: list[str | None], cold_reps: int = 1) -> list[dict]:
+    """``cold_reps`` cold runs (each with an empty cache), then ``reps`` warm runs (on the
+    first cold run's cache) of one command in each checkout, interleaved."""
+    caches = [[tempfile.mkdtemp(prefix=f"cache-{name}-", dir=tmp) for _ in range(cold_reps)] for _ in roots]
+    colds: list[list] = [[] for _ in roots]
+    for k in range(cold_reps):
+        for i, r in enumerate(roots):
+            colds[i].append(timed(_cli(name, tempfile.mkdtemp(dir=tmp)), _env(caches[i][k], r), r))
+    envs = [_env(c[0], r) for c, r in zip(caches, roots, strict=True)]
     warm: list[list] = [[] for _ in roots]
     for _ in range(reps):
         for i, (e, r) in enumerate(zip(envs, roots, strict=True)):
             warm[i].append(timed(_cli(name, tempfile.mkdtemp(dir=tmp)), e, r))
     out = []
     for i, cache in enumerate(caches):
-        files = sum(len(f) for _, _, f in os.walk(cache))
+        files = sum(len(f) for _, _, f in os.walk(cache[0]))
         w, wc = _best(warm[i])
-        out.append(dict(command=" ".join(["python -m jaxwheel.cli", *COMMANDS[name]]), cold_s=cold[i][0],
-                        cold_cpu_s=cold[i][1], warm_s=w, warm_cpu_s=wc, warm_runs_s=[x[0] for x in warm[i]],
-                        cache_files=files))  # fmt: skip
+        c, cc = _best(colds[i])
+        out.append(dict(command=" ".join(["python -m jaxwheel.cli", *COMMANDS[name]]), cold_s=c,
+                        cold_cpu_s=cc, cold_runs_s=[x[0] for x in colds[i]],
+                        cold_median_s=statistics.median(x[0] for x in colds[i]), warm_s=w, warm_cpu_s=wc,
+                        warm_runs_s=[x[0] for x in warm[i]], cache_files=files))  # fmt: skip
     return out
 
 
@@ -122,7 +133,7 @@ def _bare(reps: int, tmp: str, roots: list[str | None]) -> list[list]:
     return runs
 
 
-def measure(reps: int = 2, baselines: list[str] | None = None) -> dict:
+def measure(reps: int = 2, baselines: list[str] | None = None, cold_reps: int = 1) -> dict:
     """Bare import and every command cold and warm; ratios against the best bare import.
 
     With ``baselines``, each of those checkouts is measured too, interleaved with this
@@ -133,7 +144,7 @@ def measure(reps: int = 2, baselines: list[str] | None = None) -> dict:
         _link_optimize(root)
     with tempfile.TemporaryDirectory(prefix="jaxwheel-cli-") as tmp:
         bare = _bare(reps, tmp, roots)
-        cmds = {name: _command(name, reps, tmp, roots) for name in COMMANDS}
+        cmds = {name: _command(name, reps, tmp, roots, cold_reps) for name in COMMANDS}
         bare = [a + b for a, b in zip(bare, _bare(reps, tmp, roots), strict=True)]
     results = []
     for i, _root in enumerate(roots):
@@ -156,14 +167,16 @@ def markdown(res: dict, label: str = "") -> str:
     """A Markdown table of :func:`measure`'s result (wall seconds, CPU seconds in brackets)."""
     tag = f" {label}" if label else ""
     rows = [
-        "| command | cold s (CPU s) | × bare import (CPU) | warm s (CPU s) | × bare import (CPU) |",
-        "|---|---:|---:|---:|---:|",
+        "| command | cold s (CPU s) | cold median s | × bare import (CPU) | warm s (CPU s)"
+        " | × bare import (CPU) |",
+        "|---|---:|---:|---:|---:|---:|",
         f'| `python -c "import jaxwheel"` (bare import){tag} | {res["bare_import_s"]:.2f}'
-        f" ({res['bare_import_cpu_s']:.2f}) | ×1 | — | — |",
+        f" ({res['bare_import_cpu_s']:.2f}) | — | ×1 | — | — |",
     ]
     for c in res["commands"].values():
         rows.append(
             f"| `{c['command']}`{tag} | {c['cold_s']:.2f} ({c['cold_cpu_s']:.2f})"
+            f" | {c.get('cold_median_s', c['cold_s']):.2f}"
             f" | ×{c['cold_over_import']:.1f} (×{c['cold_cpu_over_import']:.1f})"
             f" | {c['warm_s']:.2f} ({c['warm_cpu_s']:.2f})"
             f" | ×{c['warm_over_import']:.1f} (×{c['warm_cpu_over_import']:.1f}) |"
@@ -176,12 +189,13 @@ def main(argv=None) -> int:
         prog="python -m benchmarks.cli_startup", description=__doc__.split("\n\n")[0]
     )
     ap.add_argument("--reps", type=int, default=2, help="bare-import runs before and after; warm runs")
+    ap.add_argument("--cold-reps", type=int, default=1, help="cold runs, each with an empty cache")
     ap.add_argument("--json", metavar="PATH")
     ap.add_argument("--baseline", metavar="DIR", action="append", default=[],
                     help="another checkout to measure in the same run (interleaved)")  # fmt: skip
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
-    res = measure(args.reps, args.baseline) | dict(load_avg_start=load0)
+    res = measure(args.reps, args.baseline, args.cold_reps) | dict(load_avg_start=load0)
     print(f"load average {load0[0]:.1f} → {res['load_avg'][0]:.1f}")
     print(markdown(res))
     for root, base in res.get("baselines", {}).items():

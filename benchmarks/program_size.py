@@ -104,7 +104,8 @@ def measure_here(points: int) -> dict:
     t0 = time.perf_counter()
     sweep()
     first = time.perf_counter() - t0
-    out["sweep"] = dict(points=b.n_points, first_call_s=first, us_per_point=_best_of(sweep, 5) / b.n_points * 1e6)
+    per_point = _best_of(sweep, 5) / b.n_points * 1e6
+    out["sweep"] = dict(points=b.n_points, first_call_s=first, us_per_point=per_point)
 
     slips = jnp.linspace(0.0, 1.0, 21)
 
