@@ -31,7 +31,14 @@ from ._dynamic import Performance
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
 from ._soil import Soil
-from ._stress import SECTION_NAMES, contact_geometry, contact_sections, section_stress, shear_stress
+from ._stress import (
+    SECTION_NAMES,
+    SECTION_ORDER,
+    contact_geometry,
+    contact_sections,
+    section_stress,
+    shear_stress,
+)
 from ._trig import follows_options
 from ._wheel import Wheel
 
@@ -105,7 +112,15 @@ def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     return sigma, shear_stress(sigma, j, soil), j
 
 
-_geometry = jit(contact_geometry, profile="latency")
+def _geometry_and_limits(z_flat, soil, wheel, static, slip):
+    """The contact geometry and its sections' (θ_lo, θ_hi), in :data:`SECTION_ORDER`: one
+    compiled program (run eagerly, each jnp operation of ``contact_sections`` would compile
+    a program of its own, 0.05 s apiece in every ``jaxwheel paper`` run)."""
+    g = contact_geometry(z_flat, soil, wheel, static, slip)
+    return g, tuple((lo, hi) for _, lo, hi in contact_sections(g))
+
+
+_geometry = jit(_geometry_and_limits, profile="latency")
 
 
 def _scalar(x) -> float:
@@ -157,7 +172,7 @@ def stress_profile(
     if abs(slip_value - _scalar(slip)) > 8 * eps:
         raise ValueError(f"stress_profile: result is for slip {slip_value}, not for slip = {_scalar(slip)}")
     static = result.static
-    g = _geometry(jnp.asarray(result.z_flat), soil, wheel, static, jnp.asarray(result.slip))
+    g, limits = _geometry(jnp.asarray(result.z_flat), soil, wheel, static, jnp.asarray(result.slip))
     theta_r, theta_t = _scalar(g.theta_r), _scalar(g.theta_t)
     theta_m, theta_f = _scalar(g.theta_m), _scalar(g.theta_f)
     has_rear = bool(theta_r < -theta_t)
@@ -168,7 +183,7 @@ def stress_profile(
         )
 
     # The sections of non-zero length; half-open on the right except the last.
-    pieces = [(code, _scalar(lo), _scalar(hi)) for code, lo, hi in contact_sections(g)]
+    pieces = [(code, _scalar(lo), _scalar(hi)) for code, (lo, hi) in zip(SECTION_ORDER, limits, strict=True)]
     pieces = [p for p in pieces if p[2] > p[1]]
     theta_np, code_np = _sample(pieces, n_points)
     sigma, tau, j = _profile_values(

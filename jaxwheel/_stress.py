@@ -227,20 +227,21 @@ SINGULAR_END: dict[int, str | None] = {
 }
 
 
+#: The section codes of :func:`contact_sections`, in θ order.
+SECTION_ORDER: tuple[int, ...] = (REAR_ARC, FLAT, FRONT_BEFORE_PEAK, FRONT_BEYOND_PEAK)
+
+
 def contact_sections(g: ContactGeometry) -> tuple[tuple[int, jax.Array, jax.Array], ...]:
-    """(code, θ_lo, θ_hi) of each contact section, in θ order (Table 1 as one field).
+    """(code, θ_lo, θ_hi) of each contact section, in θ order (Table 1 as one field;
+    the codes are :data:`SECTION_ORDER`).
 
     rear arc [θ_r', −θ_t], flat [−θ_t, θ_t], front arc before the peak [θ_t, θ_m'] and
     beyond it [θ_m', θ_f], with θ_r' = min(θ_r, −θ_t) and θ_m' = clip(θ_m, θ_t, θ_f): a
     section that is absent has zero length.
     """
     tm = g.theta_m_front
-    return (
-        (REAR_ARC, g.theta_rear, -g.theta_t),
-        (FLAT, -g.theta_t, g.theta_t),
-        (FRONT_BEFORE_PEAK, g.theta_t, tm),
-        (FRONT_BEYOND_PEAK, tm, g.theta_f),
-    )
+    limits = ((g.theta_rear, -g.theta_t), (-g.theta_t, g.theta_t), (g.theta_t, tm), (tm, g.theta_f))
+    return tuple((code, lo, hi) for code, (lo, hi) in zip(SECTION_ORDER, limits, strict=True))
 
 
 def section_stress(
