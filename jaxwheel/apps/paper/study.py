@@ -161,8 +161,11 @@ def _study_core(soil, wheels, load, slips, options):
     The inputs were validated eagerly (:func:`_validate`); traced, the library calls
     skip their own checks and compute the same numbers. One program instead of two, and
     one the CLI can keep compiled between runs (:func:`jaxwheel._cache.cached_call`).
+    The static state is the sweep's own (every slip of a design carries the same masked
+    ``solve_static``), not a second static solve traced and compiled beside it.
     """
-    return jw.static_state(soil, wheels, load, options), jw.sweep(soil, wheels, load, slips, options)
+    out = jw.sweep(soil, wheels, load, slips, options)
+    return jax.tree_util.tree_map(lambda x: x[..., 0], out.static), out
 
 
 def _solve(setup: _Setup):
