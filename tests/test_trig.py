@@ -155,3 +155,32 @@ def test_kinds_agree_on_the_model():
         ok = ~np.isnan(x)
         scale = np.maximum(np.abs(x[ok]), 1e-3 * float(load.W))
         assert np.max(np.abs(x[ok] - y[ok]) / scale) <= 1e-12, name
+
+
+def test_polynomial_kind_gradients_match_xla_and_differences():
+    """End to end through both implicit solves: the gradient of Σ (η + DP/W) over driving
+    and braking slips with respect to P_w, k_φ and n, traced with the polynomials, equals
+    the one traced with XLA's sin/cos (their custom_jvp derivatives are exact) and central
+    differences of the polynomial program's own values."""
+    soil, wheels, load = jw.paper_case()
+    slips = jnp.asarray([-0.3, 0.2, 0.6])
+
+    def total(p, options):
+        w, so = wheels[2].replace(P_w=p[0]), soil.replace(k_phi=p[1], n=p[2])
+        st = jw.solve_static(so, w, load, options)
+        out = jax.vmap(lambda s: jw.solve_dynamic(so, w, load, st, s, options))(slips)
+        return jnp.nansum(out.eta) + jnp.sum(out.DP) / load.W
+
+    p0 = jnp.asarray([5000.0, float(soil.k_phi), float(soil.n)])
+    programs = {
+        k: jax.jit(jax.value_and_grad(lambda p, k=k: total(p, jw.ModelOptions(trig=k)))) for k in ("xla", "polynomial")
+    }
+    (v_x, g_x), (v_p, g_p) = programs["xla"](p0), programs["polynomial"](p0)
+    assert np.all(np.isfinite(np.asarray(g_p))) and np.all(np.asarray(g_p) != 0.0)
+    assert float(v_p) == pytest.approx(float(v_x), rel=1e-12)
+    np.testing.assert_allclose(np.asarray(g_p), np.asarray(g_x), rtol=1e-9)
+    for i in range(3):
+        h = 1e-5 * float(p0[i])
+        e = jnp.zeros(3).at[i].set(h)
+        fd = (float(programs["polynomial"](p0 + e)[0]) - float(programs["polynomial"](p0 - e)[0])) / (2 * h)
+        assert float(g_p[i]) == pytest.approx(fd, rel=1e-6), i
