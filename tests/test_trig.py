@@ -172,9 +172,11 @@ def test_polynomial_kind_gradients_match_xla_and_differences():
         return jnp.nansum(out.eta) + jnp.sum(out.DP) / load.W
 
     p0 = jnp.asarray([5000.0, float(soil.k_phi), float(soil.n)])
-    programs = {
-        k: jax.jit(jax.value_and_grad(lambda p, k=k: total(p, jw.ModelOptions(trig=k)))) for k in ("xla", "polynomial")
-    }
+
+    def program(kind):
+        return jax.jit(jax.value_and_grad(lambda p: total(p, jw.ModelOptions(trig=kind))))
+
+    programs = {k: program(k) for k in ("xla", "polynomial")}
     (v_x, g_x), (v_p, g_p) = programs["xla"](p0), programs["polynomial"](p0)
     assert np.all(np.isfinite(np.asarray(g_p))) and np.all(np.asarray(g_p) != 0.0)
     assert float(v_p) == pytest.approx(float(v_x), rel=1e-12)
