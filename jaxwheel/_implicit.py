@@ -52,15 +52,16 @@ def solve_and_evaluate(find: Finder, evaluate: Evaluator, options: Any, args: An
 def _solve_and_evaluate_fwd(find, evaluate, options, args):
     x, found = find(args, options)
     (g, outputs), vjp_h = jax.vjp(lambda x_, a_: evaluate(x_, a_, options), x, args)
-    return (x, found, outputs), (x, found, g, outputs, vjp_h)
+    return (x, found, outputs), (found, g, vjp_h)
 
 
 def _solve_and_evaluate_bwd(find, evaluate, options, saved, cotangents):
-    x, found, g, outputs, vjp_h = saved
+    found, g, vjp_h = saved
     x_bar, _, y_bar = cotangents
     # Row 0: the outputs' cotangent (g's zero); row 1: g's unit cotangent (the outputs' zero).
     g_rows = jnp.stack([jnp.zeros_like(g), jnp.ones_like(g)])
-    y_rows = jax.tree_util.tree_map(lambda t: jnp.stack([t, jnp.zeros_like(t)]), _dense(y_bar, outputs))
+    # (custom_vjp hands the bwd rule instantiated zeros, never symbolic ones.)
+    y_rows = jax.tree_util.tree_map(lambda t: jnp.stack([t, jnp.zeros_like(t)]), y_bar)
     xs_bar, as_bar = jax.vmap(vjp_h)((g_rows, y_rows))
     g_x = xs_bar[1]
     x_total = x_bar + xs_bar[0]
@@ -71,13 +72,6 @@ def _solve_and_evaluate_bwd(find, evaluate, options, saved, cotangents):
         lambda t: t if t.dtype == jax.dtypes.float0 else t[0] + lam * t[1], as_bar
     )
     return (args_bar,)
-
-
-def _dense(cotangent, primal):
-    """The cotangent with symbolic zeros (``None``) replaced by zero arrays."""
-    return jax.tree_util.tree_map(
-        lambda t, p: jnp.zeros_like(p) if t is None else t, cotangent, primal, is_leaf=lambda t: t is None
-    )
 
 
 solve_and_evaluate.defvjp(_solve_and_evaluate_fwd, _solve_and_evaluate_bwd)
