@@ -80,3 +80,19 @@ def design(b: Batch, i: int) -> tuple[dict, dict, float]:
     }
     W = np.asarray(b.load.W, float)
     return s, w, float(np.ravel(W)[i] if W.ndim else W)
+
+
+def optimiser_gradient_program():
+    """(f, x): the optimiser's kind of program, ``vmap(value_and_grad(η))`` at s = 0.2 with
+    respect to P_w (paper soil, wheel 1, tread torque), and its 2 lanes of P_w [Pa]."""
+    import jax
+    import jax.numpy as jnp
+
+    soil, wheels, load = jw.paper_case()
+    wheel, options = wheels[0], jw.ModelOptions(torque="tread")
+
+    def eta(P_w):
+        w = dataclasses.replace(wheel, P_w=P_w)
+        return jw.solve_dynamic(soil, w, load, jw.solve_static(soil, w, load, options), 0.2, options).eta
+
+    return jax.vmap(jax.value_and_grad(eta)), jnp.array([4000.0, 5000.0])

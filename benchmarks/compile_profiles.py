@@ -20,7 +20,6 @@ compile times are XLA's alone.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import pickle
 import time
 
@@ -57,15 +56,7 @@ def _best(fn, reps: int) -> float:
 
 
 def gradient_program(reps: int) -> dict:
-    soil, wheels, load = jw.paper_case()
-    wheel, options = wheels[0], jw.ModelOptions(torque="tread")
-
-    def eta(P_w):
-        w = dataclasses.replace(wheel, P_w=P_w)
-        return jw.solve_dynamic(soil, w, load, jw.solve_static(soil, w, load, options), 0.2, options).eta
-
-    f = jax.vmap(jax.value_and_grad(eta))
-    x = jnp.array([4000.0, 5000.0])
+    f, x = cases.optimiser_gradient_program()
     out = {}
     for name, opts in option_sets().items():
         lowered = jax.jit(f, compiler_options=opts).lower(x)

@@ -59,25 +59,19 @@ def _best_of(fn, reps: int) -> float:
 
 def measure_here(points: int) -> dict:
     """The figures of the checkout this process imports (the child's task)."""
-    import dataclasses
-
     import jax
 
     jax.config.update("jax_enable_x64", True)
     import jax.numpy as jnp
 
-    import jaxwheel as jw
+    import jaxwheel as jw  # the checkout's (PYTHONPATH), imported before benchmarks.cases
+
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    from benchmarks import cases
 
     out = {"jaxwheel": os.path.dirname(jw.__file__)}
     soil, wheels, load = jw.paper_case()
-    wheel, options = wheels[0], jw.ModelOptions(torque="tread")
-
-    def eta(P_w):
-        w = dataclasses.replace(wheel, P_w=P_w)
-        return jw.solve_dynamic(soil, w, load, jw.solve_static(soil, w, load, options), 0.2, options).eta
-
-    f = jax.vmap(jax.value_and_grad(eta))
-    x = jnp.array([4000.0, 5000.0])
+    f, x = cases.optimiser_gradient_program()
     c0, t0 = time.process_time(), time.perf_counter()
     lowered = jax.jit(f, compiler_options=jw.compiler_options("latency")).lower(x)
     c1, t1 = time.process_time(), time.perf_counter()
@@ -92,9 +86,6 @@ def measure_here(points: int) -> dict:
         compile_cpu_s=c2 - c1,
         run_ms=_best_of(lambda: jax.block_until_ready([compiled(x) for _ in range(20)]), 3) / 20 * 1e3,
     )
-
-    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    from benchmarks import cases
 
     b = cases.batch(points)
 
