@@ -10,8 +10,9 @@ circular arcs beside it (2 F_s):
     z0  = (P_w / (k_c/L + k_φ))^{1/n},  L = min(l_t, b)                    (eq 4)
 
 The unknown is solved as the deflection angle θ_t ∈ [0.5°, 90°] (a scan uniform in θ_t
-resolves small deflections well), by :func:`jaxwheel.first_root`'s cell and Illinois steps, in two brackets
-split at the kink of F_z0 where l_t = b (eq 4), 128 scan points each. If the
+resolves small deflections well), by :func:`jaxwheel.first_root`'s cell and Illinois
+steps, in two brackets split at the kink of F_z0 where l_t = b (eq 4), 128 scan points
+each (one scan, :func:`static_scan`, also gives the largest load). If the
 residual is already non-negative at θ_t = 0.5°, the smallest root lies below the cut and
 the wheel is rigid (Sec 3.1): δ_t = l_t = θ_t = 0 and z0 is Bekker's closed form with
 both arcs loaded,
