@@ -93,13 +93,16 @@ def child(task: str, args: dict, env_extra: dict | None = None, timeout: float =
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([os.getcwd(), env.get("PYTHONPATH", "")])
     env.update(env_extra or {})
-    proc = subprocess.run(
-        [sys.executable, "-m", "benchmarks._worker", task, json.dumps(args)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=timeout,
-    )
+    argv = [sys.executable, "-m", "benchmarks._worker", task, json.dumps(args)]
+    return json_line(argv, env, f"worker {task} {args}", timeout=timeout)
+
+
+def json_line(
+    argv: list[str], env: dict, what: str, cwd: str | None = None, timeout: float | None = None
+) -> dict:
+    """Run ``argv`` in a fresh process; the JSON object on the last line of its stdout (a
+    RuntimeError naming ``what``, with the end of its stderr, if it fails)."""
+    proc = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=cwd, timeout=timeout)
     if proc.returncode != 0:
-        raise RuntimeError(f"worker {task} {args} failed:\n{proc.stderr[-3000:]}")
+        raise RuntimeError(f"{what} failed:\n{proc.stderr[-3000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])

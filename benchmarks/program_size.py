@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
 
@@ -119,16 +118,11 @@ def _child(root: str, points: int) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([root, env.get("PYTHONPATH", "")])
     env["JAXWHEEL_NO_CACHE"] = "1"
-    proc = subprocess.run(
-        [sys.executable, os.path.abspath(__file__), CHILD, str(points)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=root,
-    )
-    if proc.returncode != 0:
-        raise RuntimeError(f"program_size in {root} failed:\n{proc.stderr[-3000:]}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    # Imported here: the child runs this file as a script, without the package.
+    from benchmarks._harness import json_line
+
+    argv = [sys.executable, os.path.abspath(__file__), CHILD, str(points)]
+    return json_line(argv, env, f"program_size in {root}", cwd=root)
 
 
 def _best(runs: list[dict]) -> dict:
