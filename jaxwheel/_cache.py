@@ -140,46 +140,39 @@ def _program_key(fn, static_key: str, leaves: list, in_tree) -> str:
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
 
-_XLA_CACHE_HITS = [0]  # persistent-cache hits seen by the listener below
-
-
-def _count_hit(event: str, **_kwargs) -> None:
-    if event == "/jax/compilation_cache/cache_hits":
-        _XLA_CACHE_HITS[0] += 1
-
-
 def _fresh_compile(key: str, fn, args: tuple, static: dict):
-    """``fn(*args, **static)`` compiled now, and whether it was compiled (not loaded).
+    """``fn(*args, **static)`` traced and compiled now, never read from or written to JAX's
+    persistent cache.
 
     An executable that JAX's persistent cache loaded serialises incompletely on CPU (its
     reloaded copy fails: "Function ... not found"), so only a fresh compilation may be
-    stored. The program is lowered under a name of its own, ``jit_<fn>_<key>``: JAX's
-    cache keys start with the module name, so it misses there and XLA compiles. If JAX's
-    cache does hold that name (a run stopped after JAX stored it and before the program
-    was: killed, interrupted, a full disk), the program is compiled once more under a
-    name with this process's id, so that the store heals instead of missing on every
-    later run.
+    stored here, and a copy in JAX's cache would never be read: a later run loads this
+    store's copy before anything is lowered. So JAX's cache is kept out of this one
+    compilation: the minimum compile time of an entry it writes is set to infinity for
+    the call (on the optimiser's program that write cost 0.3 s serialising and 0.1 s
+    compressing a 3.7 MB executable; benchmarks/RESULTS.md, "session 9"), and JAX finds
+    no entry to read: the program is lowered under a name of its own, ``jit_<fn>_<key>``
+    (JAX's cache keys start with the module name), and no entry is ever written under
+    such a name. (Sessions 7–8 let JAX write its copy too, and compiled once more when a
+    run had stopped between the two writes.)
     """
     import jax
 
-    if not _XLA_CACHE_HITS[1:]:
-        jax.monitoring.register_event_listener(_count_hit)
-        _XLA_CACHE_HITS.append(True)
+    from ._compile import jit
 
     def program(*xs):
         return fn(*xs, **static)
 
-    from ._compile import jit
-
-    for suffix in ("", f"_pid{os.getpid()}"):
-        program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}{suffix}"
-        hits = _XLA_CACHE_HITS[0]
+    program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
+    key = "jax_persistent_cache_min_compile_time_secs"
+    previous = getattr(jax.config, key)
+    jax.config.update(key, float("inf"))
+    try:
         # The function's own compile profile ("latency" for the optimiser's programs):
         # ``program`` calls ``fn`` traced, where only the outer program's options apply.
-        compiled = jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args).compile()
-        if _XLA_CACHE_HITS[0] == hits:
-            return compiled, True
-    return compiled, False
+        return jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args).compile()
+    finally:
+        jax.config.update(key, previous)
 
 
 def _load_or_compile(key: str, fn, args: tuple, static: dict):
@@ -195,9 +188,7 @@ def _load_or_compile(key: str, fn, args: tuple, static: dict):
             return serialize_executable.deserialize_and_load(*pickle.loads(path.read_bytes()))
         except Exception:  # a damaged or foreign entry: compile again and overwrite it
             pass
-    compiled, fresh = _fresh_compile(key, fn, args, static)
-    if not fresh:
-        return compiled
+    compiled = _fresh_compile(key, fn, args, static)
     try:
         blob = pickle.dumps(serialize_executable.serialize(compiled))
     except Exception:  # a backend without executable serialisation

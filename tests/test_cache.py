@@ -98,13 +98,18 @@ got = _cache.cached_call(f, (x, y), dict(k=3), "k=3")
 traced = TRACES[0]
 want = f(x, y, k=3)
 same = all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want)))
-print(traced, same, len(list((_cache.cache_directory() / "programs").glob("*.pickle"))))
+stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))
+# JAX's own cache keeps no second copy of the stored program (named jit_f_<key>; the
+# plain call above is jit_f).
+copies = len(list(_cache.cache_directory().glob("jit_f_*")))
+print(traced, same, stored, copies)
 """
 
 
 def test_cached_call_keeps_the_compiled_program_between_processes(tmp_path):
     """A second process runs the stored executable without tracing, with the same values
-    as a plain call; without the cache (JAXWHEEL_NO_CACHE) the call is a plain one."""
+    as a plain call; JAX's persistent cache holds no copy of it; without the cache
+    (JAXWHEEL_NO_CACHE) the call is a plain one."""
     script = tmp_path / "program.py"
     script.write_text(PROGRAM_SCRIPT)
     env = {k: v for k, v in __import__("os").environ.items() if k != _cache.NO_CACHE_ENV}
@@ -117,13 +122,13 @@ def test_cached_call_keeps_the_compiled_program_between_processes(tmp_path):
         assert out.returncode == 0, out.stderr[-2000:]
         return out.stdout.split()
 
-    assert run() == ["1", "True", "1"]  # traced and compiled once, stored
-    assert run() == ["0", "True", "1"]  # loaded: not traced
-    # A stored program lost while JAX's own cache kept it (a run killed in between): the
-    # next run compiles it afresh and stores it again, so the one after loads it.
+    assert run() == ["1", "True", "1", "0"]  # traced and compiled once, stored
+    assert run() == ["0", "True", "1", "0"]  # loaded: not traced
+    # A stored program lost (deleted, or a run killed before it was written): the next
+    # run compiles it afresh and stores it again, so the one after loads it.
     for f in (tmp_path / "cache" / "jaxwheel" / "programs").glob("*.pickle"):
         f.unlink()
-    assert run() == ["1", "True", "1"]
-    assert run() == ["0", "True", "1"]
+    assert run() == ["1", "True", "1", "0"]
+    assert run() == ["0", "True", "1", "0"]
     with pytest.raises(AssertionError):  # JAXWHEEL_NO_CACHE: enable returns None
         run(**{_cache.NO_CACHE_ENV: "1"})

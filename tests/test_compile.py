@@ -80,6 +80,6 @@ def test_cached_programs_compile_with_their_functions_profile(monkeypatch):
 
     monkeypatch.setattr(_compile, "jit", recording_jit)
     fn = jw.jit(_integrand_sum, profile="latency")
-    compiled, _ = _cache._fresh_compile("0" * 64, fn, (jnp.ones((2, 3)),), {})
-    assert seen and set(seen) == {"latency"}  # twice if the suite's JIT cache held the name
+    compiled = _cache._fresh_compile("0" * 64, fn, (jnp.ones((2, 3)),), {})
+    assert seen == ["latency"]
     np.testing.assert_allclose(compiled(jnp.ones((2, 3))), _integrand_sum(jnp.ones((2, 3))), rtol=1e-14)
