@@ -10,6 +10,7 @@ fig3…fig8, ``static.csv``, ``sweep.csv``, the JSON (schema ``jaxwheel-sweep/1`
 from __future__ import annotations
 
 import argparse
+import threading
 import time
 from pathlib import Path
 
@@ -90,8 +91,12 @@ def _say(line: str) -> None:
     print(f"jaxwheel paper: {line}", flush=True)
 
 
-def _write_files(study, out: Path, json_path: Path, command: str) -> None:
-    """The figures, the CSV and JSON files and the report, with a progress line each."""
+def _write_files(study, out: Path, json_path: Path, command: str, plotting: threading.Thread) -> None:
+    """The figures, the CSV and JSON files and the report, with a progress line each.
+
+    ``plotting``: the thread importing the figures' module (:func:`_import_plotting_meanwhile`),
+    joined before this thread imports it."""
+    plotting.join()
     from jaxwheel.apps.paper import export, plots, report
     from jaxwheel.apps.paper.checks import FAILS, HOLDS, UNKNOWN, verdict_counts
     from jaxwheel.apps.paper.claims import judge
@@ -115,6 +120,28 @@ def _write_files(study, out: Path, json_path: Path, command: str) -> None:
     )
 
 
+def _import_plotting_meanwhile() -> threading.Thread:
+    """Import the figures' module (matplotlib, 0.5–0.6 s) on a second thread.
+
+    The study's program is compiled (cold) or read from the cache (warm) in XLA code that
+    releases the GIL, so the import runs beside it instead of after it: on a warm run the
+    0.6 s load and the import took 0.58–0.79 s together against 1.25–1.37 s one after
+    the other (benchmarks/RESULTS.md, "session 9"). ``_write_files`` imports the module
+    after joining this thread; an import that failed here is tried again there and raises
+    as usual.
+    """
+
+    def load() -> None:
+        try:
+            import jaxwheel.apps.paper.plots  # noqa: F401
+        except Exception:  # noqa: BLE001 - raised again by the import in _write_files
+            pass
+
+    thread = threading.Thread(target=load, name="jaxwheel-import-plots", daemon=True)
+    thread.start()
+    return thread
+
+
 def run(args) -> int:
     from jaxwheel.apps.paper.study import run_study
     from jaxwheel.apps.paper.tables import format_static_table
@@ -127,6 +154,7 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     json_path = Path(args.json) if args.json else out / "paper_sweep.json"
     command = _command_line(args)
+    plotting = _import_plotting_meanwhile()
     study = run_study(
         gravity=args.gravity,
         torque=args.torque,
@@ -139,7 +167,7 @@ def run(args) -> int:
     print()
     print(format_static_table(study))
     print()
-    _write_files(study, out, json_path, command)
+    _write_files(study, out, json_path, command, plotting)
     _say(f"wrote {out}/ (figures, static.csv, sweep.csv, paper_report.md) and {json_path}")
     _say(f"done in {time.perf_counter() - t_start:.1f} s")
     return 0
