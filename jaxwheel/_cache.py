@@ -17,6 +17,8 @@ shapes and dtypes: a warm run loads it and calls it, with nothing traced.
 from __future__ import annotations
 
 import os
+import threading
+from collections.abc import Callable
 from pathlib import Path
 
 #: Environment variable that turns the cache off when set to a non-empty value other than "0".
@@ -140,6 +142,58 @@ def _program_key(fn, static_key: str, leaves: list, in_tree) -> str:
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
 
+# --- Work for the time XLA spends compiling or loading a program ---
+#
+# XLA compiles a program, and loads a stored one, in C++ with the GIL released: for the
+# CLI's programs that is 0.6–4 s in which a second thread runs at full speed. Started
+# earlier, beside the tracing (pure Python), such a thread only shares the GIL: importing
+# matplotlib took 2.5 s instead of 0.7 s next to a busy main thread, and saved nothing.
+
+
+class BesideXla:
+    """A task that runs on a thread from the next compilation or load of a stored program
+    (:func:`run_beside_xla`); :meth:`join` waits for it, or runs it here if none came."""
+
+    def __init__(self, task: Callable[[], None]):
+        self._task = task
+        self._thread: threading.Thread | None = None
+        self._ran_here = False
+        self._lock = threading.Lock()
+
+    def start(self) -> None:
+        with self._lock:
+            if self._thread is None and not self._ran_here:
+                self._thread = threading.Thread(target=self._task, name="jaxwheel-beside-xla", daemon=True)
+                self._thread.start()
+
+    def join(self) -> None:
+        with self._lock:
+            run_here = self._thread is None and not self._ran_here
+            self._ran_here = self._ran_here or run_here
+        if run_here:  # no compilation or load came (no cache, or all of it in memory)
+            if self in _WAITING:
+                _WAITING.remove(self)
+            self._task()
+        elif self._thread is not None:
+            self._thread.join()
+
+
+_WAITING: list[BesideXla] = []
+
+
+def run_beside_xla(task: Callable[[], None]) -> BesideXla:
+    """Run ``task`` (no arguments; it must not raise) on a thread while :func:`cached_call`
+    next compiles or loads a program; ``join()`` the handle before using its result."""
+    handle = BesideXla(task)
+    _WAITING.append(handle)
+    return handle
+
+
+def _start_waiting_tasks() -> None:
+    while _WAITING:
+        _WAITING.pop(0).start()
+
+
 def _fresh_compile(key: str, fn, args: tuple, static: dict):
     """``fn(*args, **static)`` traced and compiled now, never read from or written to JAX's
     persistent cache.
@@ -170,7 +224,9 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     try:
         # The function's own compile profile ("latency" for the optimiser's programs):
         # ``program`` calls ``fn`` traced, where only the outer program's options apply.
-        return jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args).compile()
+        lowered = jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args)
+        _start_waiting_tasks()  # XLA's compilation releases the GIL
+        return lowered.compile()
     finally:
         jax.config.update(key, previous)
 
@@ -185,7 +241,9 @@ def _load_or_compile(key: str, fn, args: tuple, static: dict):
     path = _PROGRAM_DIR[0] / f"{key}.pickle"
     if path.exists():
         try:
-            return serialize_executable.deserialize_and_load(*pickle.loads(path.read_bytes()))
+            blob = pickle.loads(path.read_bytes())
+            _start_waiting_tasks()  # loading releases the GIL
+            return serialize_executable.deserialize_and_load(*blob)
         except Exception:  # a damaged or foreign entry: compile again and overwrite it
             pass
     compiled = _fresh_compile(key, fn, args, static)

@@ -132,3 +132,29 @@ def test_cached_call_keeps_the_compiled_program_between_processes(tmp_path):
     assert run() == ["0", "True", "1", "0"]
     with pytest.raises(AssertionError):  # JAXWHEEL_NO_CACHE: enable returns None
         run(**{_cache.NO_CACHE_ENV: "1"})
+
+
+def test_beside_xla_runs_its_task_once_on_a_thread_or_at_join():
+    """``run_beside_xla``: a task starts on its own thread at the next compilation or load
+    (``_start_waiting_tasks``) and ``join`` waits for it; with none, ``join`` runs it in
+    the caller's thread. Either way it runs exactly once."""
+    import threading
+
+    ran: list[str] = []
+
+    def task():
+        ran.append(threading.current_thread().name)
+
+    started = _cache.run_beside_xla(task)
+    _cache._start_waiting_tasks()  # what a compilation or a load does first
+    started.join()
+    started.join()
+    assert ran == ["jaxwheel-beside-xla"]
+
+    ran.clear()
+    inline = _cache.run_beside_xla(task)
+    inline.join()  # no compilation came: it runs here
+    _cache._start_waiting_tasks()  # and does not run again later
+    inline.join()
+    assert ran == [threading.current_thread().name]
+    assert not _cache._WAITING

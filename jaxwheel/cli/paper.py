@@ -10,11 +10,11 @@ fig3…fig8, ``static.csv``, ``sweep.csv``, the JSON (schema ``jaxwheel-sweep/1`
 from __future__ import annotations
 
 import argparse
-import threading
 import time
 from pathlib import Path
 
 import jaxwheel as jw
+from jaxwheel._cache import BesideXla, run_beside_xla
 
 from ._common import UsageError, add_braking_model, add_gravity, add_torque
 
@@ -91,11 +91,11 @@ def _say(line: str) -> None:
     print(f"jaxwheel paper: {line}", flush=True)
 
 
-def _write_files(study, out: Path, json_path: Path, command: str, plotting: threading.Thread) -> None:
+def _write_files(study, out: Path, json_path: Path, command: str, plotting: BesideXla) -> None:
     """The figures, the CSV and JSON files and the report, with a progress line each.
 
-    ``plotting``: the thread importing the figures' module (:func:`_import_plotting_meanwhile`),
-    joined before this thread imports it."""
+    ``plotting``: the import of the figures' module (:func:`_import_plots`), joined (or
+    run, if it has not started) before this thread imports the module itself."""
     plotting.join()
     from jaxwheel.apps.paper import export, plots, report
     from jaxwheel.apps.paper.checks import FAILS, HOLDS, UNKNOWN, verdict_counts
@@ -120,26 +120,16 @@ def _write_files(study, out: Path, json_path: Path, command: str, plotting: thre
     )
 
 
-def _import_plotting_meanwhile() -> threading.Thread:
-    """Import the figures' module (matplotlib, 0.5–0.6 s) on a second thread.
-
-    The study's program is compiled (cold) or read from the cache (warm) in XLA code that
-    releases the GIL, so the import runs beside it instead of after it: on a warm run the
-    0.6 s load and the import took 0.58–0.79 s together against 1.25–1.37 s one after
-    the other (benchmarks/RESULTS.md, "session 9"). ``_write_files`` imports the module
-    after joining this thread; an import that failed here is tried again there and raises
-    as usual.
-    """
-
-    def load() -> None:
-        try:
-            import jaxwheel.apps.paper.plots  # noqa: F401
-        except Exception:  # noqa: BLE001 - raised again by the import in _write_files
-            pass
-
-    thread = threading.Thread(target=load, name="jaxwheel-import-plots", daemon=True)
-    thread.start()
-    return thread
+def _import_plots() -> None:
+    """Import the figures' module (matplotlib: 0.5–0.7 s). Run beside the study's
+    compilation or load (:func:`jaxwheel._cache.run_beside_xla`), where XLA releases the
+    GIL: on a warm run the load and the import took 0.58–0.79 s together against
+    1.25–1.37 s one after the other (benchmarks/RESULTS.md, "session 9"). A failed import
+    is tried again by ``_write_files``, which raises it as usual."""
+    try:
+        import jaxwheel.apps.paper.plots  # noqa: F401
+    except Exception:  # noqa: BLE001 - raised again by the import in _write_files
+        pass
 
 
 def run(args) -> int:
@@ -154,7 +144,7 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     json_path = Path(args.json) if args.json else out / "paper_sweep.json"
     command = _command_line(args)
-    plotting = _import_plotting_meanwhile()
+    plotting = run_beside_xla(_import_plots)
     study = run_study(
         gravity=args.gravity,
         torque=args.torque,
