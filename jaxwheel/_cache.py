@@ -203,7 +203,7 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     stored here, and a copy in JAX's cache would never be read: a later run loads this
     store's copy before anything is lowered. So JAX's cache is kept out of this one
     compilation: the minimum compile time of an entry it writes is set to infinity for
-    the call (on the optimiser's program that write cost 0.3 s serialising and 0.1 s
+    the call (on the optimiser's program that write cost 0.29 s serialising and 0.07 s
     compressing a 3.7 MB executable; benchmarks/RESULTS.md, "session 9"), and JAX finds
     no entry to read: the program is lowered under a name of its own, ``jit_<fn>_<key>``
     (JAX's cache keys start with the module name), and no entry is ever written under
@@ -218,9 +218,9 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
         return fn(*xs, **static)
 
     program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
-    key = "jax_persistent_cache_min_compile_time_secs"
-    previous = getattr(jax.config, key)
-    jax.config.update(key, float("inf"))
+    setting = "jax_persistent_cache_min_compile_time_secs"
+    previous = getattr(jax.config, setting)
+    jax.config.update(setting, float("inf"))
     try:
         # The function's own compile profile ("latency" for the optimiser's programs):
         # ``program`` calls ``fn`` traced, where only the outer program's options apply.
@@ -228,7 +228,7 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
         _start_waiting_tasks()  # XLA's compilation releases the GIL
         return lowered.compile()
     finally:
-        jax.config.update(key, previous)
+        jax.config.update(setting, previous)
 
 
 def _load_or_compile(key: str, fn, args: tuple, static: dict):
