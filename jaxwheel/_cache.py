@@ -147,7 +147,7 @@ def _program_key(fn, static_key: str, leaves: list, in_tree) -> str:
 # XLA compiles a program, and loads a stored one, in C++ with the GIL released: for the
 # CLI's programs that is 0.6–4 s in which a second thread runs at full speed. Started
 # earlier, beside the tracing (pure Python), such a thread only shares the GIL: importing
-# matplotlib took 2.5 s instead of 0.7 s next to a busy main thread, and saved nothing.
+# matplotlib took 2.5 s instead of 0.7 s next to a busy Python thread.
 
 
 class BesideXla:
