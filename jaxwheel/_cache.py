@@ -231,26 +231,35 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
         jax.config.update(setting, previous)
 
 
-def _load_or_compile(key: str, fn, args: tuple, static: dict):
-    """The executable of ``fn(*args, **static)``: read from the program folder, or
-    traced, compiled and saved now."""
+def _load(key: str):
+    """The stored executable ``key`` (its GIL-free load starts the waiting tasks), or None
+    when there is none or it cannot be read."""
     import pickle
 
     from jax.experimental import serialize_executable
 
     path = _PROGRAM_DIR[0] / f"{key}.pickle"
-    if path.exists():
-        try:
-            blob = pickle.loads(path.read_bytes())
-            _start_waiting_tasks()  # loading releases the GIL
-            return serialize_executable.deserialize_and_load(*blob)
-        except Exception:  # a damaged or foreign entry: compile again and overwrite it
-            pass
-    compiled = _fresh_compile(key, fn, args, static)
+    if not path.exists():
+        return None
+    try:
+        blob = pickle.loads(path.read_bytes())
+        _start_waiting_tasks()  # loading releases the GIL
+        return serialize_executable.deserialize_and_load(*blob)
+    except Exception:  # a damaged or foreign entry: compiled again and overwritten
+        return None
+
+
+def _store(key: str, compiled) -> None:
+    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key``."""
+    import pickle
+
+    from jax.experimental import serialize_executable
+
     try:
         blob = pickle.dumps(serialize_executable.serialize(compiled))
     except Exception:  # a backend without executable serialisation
-        return compiled
+        return
+    path = _PROGRAM_DIR[0] / f"{key}.pickle"
     tmp = path.with_suffix(f".tmp{os.getpid()}")
     try:
         tmp.write_bytes(blob)
@@ -258,6 +267,15 @@ def _load_or_compile(key: str, fn, args: tuple, static: dict):
         _prune(path.parent)
     except OSError:
         pass  # a read-only cache: the program still runs, it is compiled again next time
+
+
+def _load_or_compile(key: str, fn, args: tuple, static: dict):
+    """The executable of ``fn(*args, **static)``: read from the program folder, or
+    traced, compiled and saved now."""
+    compiled = _load(key)
+    if compiled is None:
+        compiled = _fresh_compile(key, fn, args, static)
+        _store(key, compiled)
     return compiled
 
 
