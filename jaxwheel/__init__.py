@@ -21,8 +21,11 @@ from ._batched import static_state as static_state
 from ._batched import sweep as sweep
 from ._bekker import bekker_modulus as bekker_modulus
 from ._bulldozing import bulldozing_force as bulldozing_force
+from ._cache import VjpStructure as VjpStructure
 from ._cache import cached_call as cached_call
+from ._cache import compiled_vjp_pair as compiled_vjp_pair
 from ._cache import enable_compilation_cache as enable_compilation_cache
+from ._cache import program_store_enabled as program_store_enabled
 from ._compile import compiler_options as compiler_options
 from ._compile import jit as jit
 from ._dynamic import Performance as Performance

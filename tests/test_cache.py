@@ -158,3 +158,69 @@ def test_beside_xla_runs_its_task_once_on_a_thread_or_at_join():
     inline.join()
     assert ran == [threading.current_thread().name]
     assert not _cache._WAITING
+
+
+PAIR_SCRIPT = """
+import sys
+import jax, jax.numpy as jnp, numpy as np
+from jaxwheel import _cache
+
+if sys.argv[1] == "store":
+    assert _cache.enable_compilation_cache() is not None
+jax.config.update("jax_enable_x64", True)
+TRACES = [0]
+
+
+def forward(x, y, *, structure, k):
+    TRACES[0] += 1
+    value, vjp = jax.vjp(lambda x: (jnp.sin(x) * y) ** k, x)
+    residuals, structure.treedef = jax.tree_util.tree_flatten(vjp)
+    return value, jnp.sum(x), residuals
+
+
+def backward(residuals, cotangent, *, structure, k):
+    (grad,) = jax.tree_util.tree_unflatten(structure.treedef, residuals)(cotangent)
+    return grad
+
+
+def f(x, y, k):
+    return jnp.sum((jnp.sin(x) * y) ** k)
+
+
+out = []
+for y in (0.3, 0.7):  # the same shapes: one pair of programs
+    x, y = np.linspace(0.1, 1.0, 5), np.float64(y)
+    fwd, bwd = _cache.compiled_vjp_pair(forward, backward, (x, y), dict(k=3), "k=3")
+    value, total, residuals = fwd(x, y)
+    grad = bwd(residuals, np.ones_like(value))
+    want_value, want_grad = jax.value_and_grad(f)(x, y, 3)
+    out.append(bool(np.isclose(np.sum(value), want_value, rtol=1e-14, atol=0)))
+    out.append(bool(np.allclose(grad, want_grad, rtol=1e-14, atol=0)))
+stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle"))) if sys.argv[1] == "store" else 0
+print(TRACES[0], all(out), stored)
+"""
+
+
+@pytest.mark.parametrize("mode", ["store", "plain"])
+def test_compiled_vjp_pair_gives_value_and_gradient_and_keeps_both_programs(tmp_path, mode):
+    """``compiled_vjp_pair``: the forward program's value and the backward program's
+    gradient equal ``jax.value_and_grad`` (1e-14); a second call with other values of the
+    same shapes traces nothing; with the CLI's cache on, both programs are stored and a
+    second process loads them without tracing."""
+    script = tmp_path / "pair.py"
+    script.write_text(PAIR_SCRIPT)
+    env = {k: v for k, v in __import__("os").environ.items() if k != _cache.NO_CACHE_ENV}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    env["PYTHONPATH"] = str(Path(__file__).parents[1])
+
+    def run():
+        out = subprocess.run([sys.executable, str(script), mode], env=env, capture_output=True,
+                             text=True, timeout=300, cwd=str(tmp_path))  # fmt: skip
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.split()
+
+    if mode == "store":
+        assert run() == ["1", "True", "2"]  # traced once for both calls; two programs stored
+        assert run() == ["0", "True", "2"]  # loaded: nothing traced
+    else:
+        assert run() == ["1", "True", "0"]

@@ -261,3 +261,43 @@ def test_cli_explains_an_optimum_on_the_power_balance():
     on_tread = _power_balance_note(SimpleNamespace(active_constraints=("power_balance",), torque="tread"))
     assert "eta = 1" in on_tread and "--torque tread" not in on_tread
     assert _power_balance_note(SimpleNamespace(active_constraints=(), torque="paper")) == ""
+
+
+PAIR_SEARCH = """
+import json, sys
+import jax
+from jaxwheel import _cache
+assert _cache.enable_compilation_cache() is not None  # the CLI's store: the program pair
+jax.config.update("jax_enable_x64", True)
+import jaxwheel as jw
+from jaxwheel.optimize import EtaAtSlip, optimal_pressure
+res = optimal_pressure(jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(49.05), EtaAtSlip(0.2),
+                       (1.0e3, 2.0e4), options=jw.ModelOptions(torque="tread"))  # fmt: skip
+print(json.dumps([res.design["P_w"], res.objective, res.evaluations, res.valid]))
+"""
+
+
+def test_program_pair_search_equals_the_one_program_search(tmp_path):
+    """With the CLI's program store on, the searches run the merit as two programs compiled
+    side by side (``jw.compiled_vjp_pair``); without it, as one jitted program. The same
+    search gives the same answer either way (1e-12) and counts the same evaluations."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "search.py"
+    script.write_text(PAIR_SEARCH)
+    env = {k: v for k, v in os.environ.items() if k != "JAXWHEEL_NO_CACHE"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    env["PYTHONPATH"] = str(Path(__file__).parents[1])
+    out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
+                         timeout=600, cwd=str(tmp_path))  # fmt: skip
+    assert out.returncode == 0, out.stderr[-2000:]
+    P_w, objective, evaluations, valid = json.loads(out.stdout.strip().splitlines()[-1])
+    res = optimal_pressure(jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(49.05), EtaAtSlip(0.2), BOUNDS,
+                           options=TREAD)  # fmt: skip
+    assert valid and res.valid
+    assert P_w == pytest.approx(res.design["P_w"], rel=1e-12)
+    assert objective == pytest.approx(res.objective, rel=1e-12)
+    assert evaluations == res.evaluations
