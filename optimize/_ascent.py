@@ -3,7 +3,7 @@
 All starts step together (vmapped) on v = (u − u_start)/scale, u the logarithms of
 :data:`optimize._evaluation.FIELDS`. Each step takes the exact gradient of the merit
 η − ρ·penalty (the implicitly differentiated solvers) from the searches' one objective
-program (:func:`optimize._evaluation._merit_and_gradient`, the scan's and the
+program (:meth:`optimize._evaluation.Batcher.merit_and_gradient`, the scan's and the
 bisection's too), then applies the injected optax transformation and projects v back
 onto the start's box [v_lo, v_hi] in a small program of its own. The loop stops
 when no start moves by ``tol`` in u, or after ``max_iter`` steps; every evaluated

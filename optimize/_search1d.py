@@ -32,9 +32,10 @@ The answer is the best admissible point the ascent evaluated. Constraints named 
 interval edge are *active*. When no scan point is admissible, the result says which
 constraints fail where and carries no optimum (``valid = False``, ``design = None``).
 
-Every stage runs one compiled program, the value and gradient of the objective at
-``n_starts`` lanes (:func:`optimize._evaluation._merit_and_gradient`); the scan and the
-bisection use its values only. Model evaluations are counted honestly: one evaluation is
+Every stage runs one compiled program (or, with the CLI's program store on, one pair of
+programs), the value and gradient of the objective at ``n_starts`` lanes
+(:meth:`optimize._evaluation.Batcher.merit_and_gradient`); the scan and the bisection use
+its values only. Model evaluations are counted honestly: one evaluation is
 one static plus one dynamic solve at one slip (an objective costs ``objective.cost`` of
 them); every lane computed counts, padding included, and a lane, being a value and a
 gradient, counts as two evaluations (the reverse pass through the implicit solves costs
