@@ -171,27 +171,33 @@ class BesideXla:
             run_here = self._thread is None and not self._ran_here
             self._ran_here = self._ran_here or run_here
         if run_here:  # no compilation or load came (no cache, or all of it in memory)
-            if self in _WAITING:
-                _WAITING.remove(self)
+            with _WAITING_LOCK:
+                if self in _WAITING:
+                    _WAITING.remove(self)
             self._task()
         elif self._thread is not None:
             self._thread.join()
 
 
 _WAITING: list[BesideXla] = []
+_WAITING_LOCK = threading.Lock()  # compiled_vjp_pair loads its two programs on two threads
 
 
 def run_beside_xla(task: Callable[[], None]) -> BesideXla:
     """Run ``task`` (no arguments; it must not raise) on a thread while :func:`cached_call`
     next compiles or loads a program; ``join()`` the handle before using its result."""
     handle = BesideXla(task)
-    _WAITING.append(handle)
+    with _WAITING_LOCK:
+        _WAITING.append(handle)
     return handle
 
 
 def _start_waiting_tasks() -> None:
-    while _WAITING:
-        _WAITING.pop(0).start()
+    with _WAITING_LOCK:
+        waiting = list(_WAITING)
+        _WAITING.clear()
+    for handle in waiting:
+        handle.start()
 
 
 def _fresh_compile(key: str, fn, args: tuple, static: dict):
