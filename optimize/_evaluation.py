@@ -10,9 +10,9 @@ that runs one search: compilation is the cost) the two halves are compiled side 
 on two cores (:func:`jaxwheel.compiled_vjp_pair`): one value-and-gradient program took
 8.7–10.2 s from tracing to a compiled program, the pair 5.9–7.1 s (benchmarks/RESULTS.md,
 "session 9"). Elsewhere they run as one jitted program, :func:`_merit_and_gradient`,
-whose calls dispatch in C++: a search in a warm process took 0.30–0.41 s with it and
-0.42–0.57 s with the pair. A stage that needs no gradient still computes it: it shares the stages'
-one compilation, and a lane costs milliseconds.
+whose calls dispatch in C++: a search in a warm process took 0.23–0.39 s with it and
+0.42–0.57 s with the pair. A stage that needs no gradient still computes it: it shares
+the stages' one compilation, and a lane costs milliseconds.
 
 Model evaluations are counted honestly: every lane computed counts, padding included,
 and a lane is a value and a gradient, counted as two evaluations (the reverse pass
@@ -110,7 +110,7 @@ _merit_forward.profile = _merit_backward.profile = "latency"
 
 @jw.jit(static_argnames=("options",), profile="latency")
 def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
-    """:func:`_merit_forward` and :func:`_merit_backward` as one program: (−merit,
+    """:func:`_merit_forward` and :func:`_merit_backward` as one program: (merit,
     gradient, evaluation, admissible) per lane. Used where no program store is on (the
     library in a process of its own): a jitted call dispatches in C++, which matters
     when one process runs many searches, and the pair's side-by-side compilation pays
@@ -119,7 +119,8 @@ def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
     neg, ev, ok, residuals = _merit_forward(
         v, u_ref, scale, problem, weight, structure=structure, options=options
     )
-    return neg, _merit_backward(residuals, jnp.ones_like(neg), structure=structure, options=options), ev, ok
+    grad = _merit_backward(residuals, jnp.ones_like(neg), structure=structure, options=options)
+    return -neg, grad, ev, ok
 
 
 def prepare(soil, wheel, load, objective, options, torque):
@@ -197,8 +198,7 @@ class Batcher:
         self.lanes_computed += self.lanes
         args = (v, u_ref, scale, self.args, weight)
         if not program_store_enabled():
-            neg, grad, ev, ok = _merit_and_gradient(*args, options=self.options)
-            return -neg, grad, ev, ok
+            return _merit_and_gradient(*args, options=self.options)
         forward, backward = compiled_vjp_pair(
             _merit_forward, _merit_backward, args, dict(options=self.options), repr(self.options)
         )
