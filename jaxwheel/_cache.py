@@ -16,6 +16,7 @@ shapes and dtypes: a warm run loads it and calls it, with nothing traced.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from collections.abc import Callable
@@ -200,6 +201,30 @@ def _start_waiting_tasks() -> None:
         handle.start()
 
 
+def _named(program, fn, key: str):
+    """``program`` named ``<fn>_<key prefix>``: JAX's cache keys start with the module
+    name, so no entry JAX holds can match it (:func:`_fresh_compile`)."""
+    program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
+    return program
+
+
+@contextlib.contextmanager
+def _no_jax_cache_copy(active: bool = True):
+    """Inside: JAX's persistent cache writes no entry (its minimum compile time is
+    infinity), for programs this store keeps itself (:func:`_fresh_compile`)."""
+    import jax
+
+    setting = "jax_persistent_cache_min_compile_time_secs"
+    previous = getattr(jax.config, setting)
+    if active:
+        jax.config.update(setting, float("inf"))
+    try:
+        yield
+    finally:
+        if active:
+            jax.config.update(setting, previous)
+
+
 def _fresh_compile(key: str, fn, args: tuple, static: dict):
     """``fn(*args, **static)`` traced and compiled now, never read from or written to JAX's
     persistent cache.
@@ -216,25 +241,17 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     such a name. (Sessions 7–8 let JAX write its copy too, and compiled once more when a
     run had stopped between the two writes.)
     """
-    import jax
-
     from ._compile import jit
 
     def program(*xs):
         return fn(*xs, **static)
 
-    program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
-    setting = "jax_persistent_cache_min_compile_time_secs"
-    previous = getattr(jax.config, setting)
-    jax.config.update(setting, float("inf"))
-    try:
+    with _no_jax_cache_copy():
         # The function's own compile profile ("latency" for the optimiser's programs):
         # ``program`` calls ``fn`` traced, where only the outer program's options apply.
-        lowered = jit(program, profile=getattr(fn, "profile", "throughput")).lower(*args)
+        lowered = jit(_named(program, fn, key), profile=getattr(fn, "profile", "throughput")).lower(*args)
         _start_waiting_tasks()  # XLA's compilation releases the GIL
         return lowered.compile()
-    finally:
-        jax.config.update(setting, previous)
 
 
 def _load(key: str):
@@ -302,7 +319,7 @@ class VjpStructure:
 
     treedef = None
     dtypes: tuple[str, ...] = ()
-    layout: list = []
+    layout: tuple = ()
 
 
 _PAIRS: dict[str, tuple] = {}  # forward key -> (forward executable, backward executable)
@@ -322,7 +339,7 @@ def _pack(residuals, structure: VjpStructure) -> tuple:
         layout.append((str(r.dtype), len(group), r.shape))
         group.append(jnp.ravel(r))
     structure.dtypes = tuple(sorted(groups))
-    structure.layout = layout
+    structure.layout = tuple(layout)
     return tuple(jnp.concatenate(groups[d]) for d in structure.dtypes)
 
 
@@ -355,15 +372,10 @@ def _compile_pair(keys, forward, backward, args, static):
     def backward_program(packed, cotangent):
         return backward(_unpack(packed, structure), cotangent, structure=structure, **static)
 
-    for program, fn, key in ((forward_program, forward, keys[0]), (backward_program, backward, keys[1])):
-        # Names of their own: JAX's cache keys start with the module name (_fresh_compile).
-        program.__name__ = program.__qualname__ = f"{fn.__name__}_{key[:16]}"
-    store = _enabled()
-    setting = "jax_persistent_cache_min_compile_time_secs"
-    previous = getattr(jax.config, setting)
-    if store:  # this store keeps them: no second copy in JAX's cache (_fresh_compile)
-        jax.config.update(setting, float("inf"))
-    try:
+    _named(forward_program, forward, keys[0])
+    _named(backward_program, backward, keys[1])
+    # With the store on, it keeps both: no second copy in JAX's cache (_fresh_compile).
+    with _no_jax_cache_copy(active=_enabled()):
         lowered = jit(forward_program, profile=getattr(forward, "profile", "throughput")).lower(*args)
         _start_waiting_tasks()
         done: dict = {}
@@ -377,7 +389,7 @@ def _compile_pair(keys, forward, backward, args, static):
         thread = threading.Thread(target=compile_forward, name="jaxwheel-compile-forward", daemon=True)
         thread.start()
         try:
-            out = lowered.out_info
+            out = lowered.out_info  # (value, ..., packed residuals) as shapes and dtypes
             avals = jax.tree_util.tree_map(
                 lambda o: jax.ShapeDtypeStruct(o.shape, o.dtype), (out[-1], out[0])
             )
@@ -385,12 +397,9 @@ def _compile_pair(keys, forward, backward, args, static):
             compiled_backward = jitted.lower(*avals).compile()
         finally:
             thread.join()
-        if "error" in done:
-            raise done["error"]
-        return done["forward"], compiled_backward
-    finally:
-        if store:
-            jax.config.update(setting, previous)
+    if "error" in done:
+        raise done["error"]
+    return done["forward"], compiled_backward
 
 
 def compiled_vjp_pair(forward, backward, args: tuple, static: dict, static_key: str):

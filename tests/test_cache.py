@@ -196,7 +196,7 @@ for y in (0.3, 0.7):  # the same shapes: one pair of programs
     want_value, want_grad = jax.value_and_grad(f)(x, y, 3)
     out.append(bool(np.isclose(np.sum(value), want_value, rtol=1e-14, atol=0)))
     out.append(bool(np.allclose(grad, want_grad, rtol=1e-14, atol=0)))
-stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle"))) if sys.argv[1] == "store" else 0
+stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))  # none without the store
 print(TRACES[0], all(out), stored)
 """
 
