@@ -104,6 +104,23 @@ def test_figures_are_nonempty_pngs(run_dir):
         assert len({tuple(c) for c in np.round(rgb[inked], 1)}) > 5, name
 
 
+def test_figures_drawn_by_two_processes_are_the_figures_drawn_by_one(run_dir, tmp_path):
+    """The CLI draws half the figures in a forked process (where it can): the files are
+    byte for byte those of one process drawing all six."""
+    from jaxwheel.apps._two_processes import fork_available
+    from jaxwheel.apps.paper.plots import make_figures
+
+    out, text = run_dir
+    if fork_available():
+        assert "(drawn by 2 processes)" in text
+    again = study.run_study(slip_step=STEP, braking=True)
+    files = make_figures(again, tmp_path, split=False)
+    assert files.processes == 1
+    assert [p.name for p in files.paths] == list(FIGURES)
+    for name in FIGURES:
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
+
+
 def _check_value(v):
     assert v is None or (isinstance(v, float) and math.isfinite(v)), v
 

@@ -102,8 +102,9 @@ def _write_files(study, out: Path, json_path: Path, command: str, plotting: Besi
     from jaxwheel.apps.paper.claims import judge
 
     t0 = time.perf_counter()
-    paths = plots.make_figures(study, out)
-    _say(f"figures: {len(paths)} PNG files  {time.perf_counter() - t0:.1f} s")
+    figures = plots.make_figures(study, out, split=None)  # two processes where a fork is available
+    drawn_by = f" (drawn by {figures.processes} processes)" if figures.processes > 1 else ""
+    _say(f"figures: {len(figures.paths)} PNG files{drawn_by}  {time.perf_counter() - t0:.1f} s")
 
     t0 = time.perf_counter()
     export.write_static_csv(study, out / "static.csv")

@@ -15,6 +15,7 @@ the wheel is drawn at the depth where the soil leaves the wheel: the rear exit p
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -414,13 +415,39 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
     _save(fig, path)
 
 
-def make_figures(study: PaperStudy, out: Path) -> list[Path]:
-    """Write all figures into ``out``; returns their paths (in :data:`FIGURES` order)."""
+#: The figures drawn by the second process when :func:`make_figures` splits them: fig 3
+#: (four panels, 0.7–1.0 s in a warm process), fig 6 and fig 8 (0.2–0.3 s each), against
+#: fig 4 (0.5–0.7 s), fig 5 (0.4 s) and fig 7 (0.3 s) here (``/tmp/s10/prof_figs2.py``).
+SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
+
+
+@dataclass(frozen=True)
+class FigureFiles:
+    """What :func:`make_figures` wrote: the paths (in :data:`FIGURES` order) and the number
+    of processes that drew them (2 when the second process drew its share, else 1)."""
+
+    paths: list[Path]
+    processes: int
+
+
+def make_figures(study: PaperStudy, out: Path, *, split: bool | None = False) -> FigureFiles:
+    """Write all figures into ``out``.
+
+    ``split``: draw the figures of :data:`SECOND_PROCESS` in a forked process at the
+    same time as the others (:func:`jaxwheel.apps._two_processes.run_in_two_processes`;
+    None: where a fork is available). The files are the same either way (tested byte
+    for byte). The default, False, draws them all here: a fork is for a short-lived
+    process such as the CLI's, not for a user's notebook.
+    """
+    from jaxwheel.apps._two_processes import run_in_two_processes
+
     out = Path(out)
     makers = (fig_stress, fig_deflection, fig_sinkage, fig_drawbar_pull, fig_torque, fig_efficiency)
-    paths = []
-    for name, make in zip(FIGURES, makers, strict=True):
-        p = out / name
-        make(study, p)
-        paths.append(p)
-    return paths
+    jobs = {
+        name: (lambda make=make, path=out / name: make(study, path))
+        for name, make in zip(FIGURES, makers, strict=True)
+    }
+    here = [job for name, job in jobs.items() if name not in SECOND_PROCESS]
+    there = [jobs[name] for name in SECOND_PROCESS]
+    two = run_in_two_processes(here, there, split=split)
+    return FigureFiles(paths=[out / name for name in FIGURES], processes=2 if two else 1)
