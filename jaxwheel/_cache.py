@@ -272,8 +272,8 @@ def _load(key: str):
         return None
 
 
-def _store(key: str, compiled) -> None:
-    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key``."""
+def _store(key: str, compiled, folder: Path) -> None:
+    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key`` in ``folder``."""
     import pickle
 
     from jax.experimental import serialize_executable
@@ -282,8 +282,8 @@ def _store(key: str, compiled) -> None:
         blob = pickle.dumps(serialize_executable.serialize(compiled))
     except Exception:  # a backend without executable serialisation
         return
-    path = _PROGRAM_DIR[0] / f"{key}.pickle"
-    tmp = path.with_suffix(f".tmp{os.getpid()}")
+    path = folder / f"{key}.pickle"
+    tmp = path.with_suffix(f".tmp{os.getpid()}-{threading.get_ident()}")
     try:
         tmp.write_bytes(blob)
         os.replace(tmp, path)
@@ -292,13 +292,41 @@ def _store(key: str, compiled) -> None:
         pass  # a read-only cache: the program still runs, it is compiled again next time
 
 
+_STORING: list[threading.Thread] = []  # executables being written (_store_soon)
+_STORING_LOCK = threading.Lock()
+
+
+def _store_soon(key: str, compiled) -> None:
+    """:func:`_store` on a thread of its own, while the program already runs.
+
+    Serialising an executable (0.2–0.3 s for the optimiser's programs) releases the GIL
+    (``/tmp/s10/gil_ser.py``: a Python loop beside it ran as fast as alone), so it runs
+    on the second core while this thread goes on with the command. The CLI's ``main``
+    waits for it (:func:`wait_for_stores`) before it returns; the thread is not a daemon,
+    so a script's normal exit waits for it too."""
+    folder = _PROGRAM_DIR[0]  # as it is now: a test may point the store elsewhere meanwhile
+    thread = threading.Thread(target=_store, args=(key, compiled, folder), name=f"jaxwheel-store-{key[:8]}")
+    with _STORING_LOCK:
+        _STORING.append(thread)
+    thread.start()
+
+
+def wait_for_stores() -> None:
+    """Return once every executable handed to the program store has been written."""
+    with _STORING_LOCK:
+        threads = list(_STORING)
+        _STORING.clear()
+    for thread in threads:
+        thread.join()
+
+
 def _load_or_compile(key: str, fn, args: tuple, static: dict):
     """The executable of ``fn(*args, **static)``: read from the program folder, or
-    traced, compiled and saved now."""
+    traced and compiled now (and written to it on a thread of its own)."""
     compiled = _load(key)
     if compiled is None:
         compiled = _fresh_compile(key, fn, args, static)
-        _store(key, compiled)
+        _store_soon(key, compiled)
     return compiled
 
 
@@ -358,7 +386,10 @@ def _unpack(packed: tuple, structure: VjpStructure) -> list:
 
 
 def _compile_pair(keys, forward, backward, args, static):
-    """(forward, backward) executables, compiled now: the forward on a second thread."""
+    """(forward, backward) executables, compiled now: the forward on a second thread.
+
+    With the store on, each is handed to it (:func:`_store_soon`) as soon as it is
+    compiled: the forward's serialisation then runs while the backward still compiles."""
     import jax
 
     from ._compile import jit
@@ -383,6 +414,8 @@ def _compile_pair(keys, forward, backward, args, static):
         def compile_forward():
             try:
                 done["forward"] = lowered.compile()
+                if _enabled():
+                    _store_soon(keys[0], done["forward"])
             except BaseException as error:  # noqa: BLE001 - raised again below
                 done["error"] = error
 
@@ -395,6 +428,8 @@ def _compile_pair(keys, forward, backward, args, static):
             )
             jitted = jit(backward_program, profile=getattr(backward, "profile", "throughput"))
             compiled_backward = jitted.lower(*avals).compile()
+            if _enabled():
+                _store_soon(keys[1], compiled_backward)
         finally:
             thread.join()
     if "error" in done:
@@ -439,10 +474,7 @@ def compiled_vjp_pair(forward, backward, args: tuple, static: dict, static_key: 
         if loaded["forward"] is not None and loaded.get("backward") is not None:
             pair = (loaded["forward"], loaded["backward"])
     if pair is None:
-        pair = _compile_pair(keys, forward, backward, args, static)
-        if _enabled():
-            _store(keys[0], pair[0])
-            _store(keys[1], pair[1])
+        pair = _compile_pair(keys, forward, backward, args, static)  # and stored (_store_soon)
     _PAIRS[key] = pair
     return pair
 

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import jax
+import numpy as np
 import pytest
 
 from jaxwheel import _cache
@@ -98,6 +99,7 @@ got = _cache.cached_call(f, (x, y), dict(k=3), "k=3")
 traced = TRACES[0]
 want = f(x, y, k=3)
 same = all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want)))
+_cache.wait_for_stores()  # the store writes on a thread of its own
 stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))
 # JAX's own cache keeps no second copy of the stored program (named jit_f_<key>; the
 # plain call above is jit_f).
@@ -160,6 +162,30 @@ def test_beside_xla_runs_its_task_once_on_a_thread_or_at_join():
     assert not _cache._WAITING
 
 
+def test_a_program_is_written_on_a_thread_and_waited_for(tmp_path, monkeypatch):
+    """``_store_soon`` writes the executable on a thread of its own, into the folder the
+    store had when it was called; ``wait_for_stores`` returns once it is written, and the
+    written program loads and gives the same values."""
+    import jax
+    import jax.numpy as jnp
+
+    compiled = jax.jit(lambda v: jnp.sin(v) * 2.0).lower(np.ones(3)).compile()
+    first, second = tmp_path / "first", tmp_path / "second"
+    first.mkdir()
+    second.mkdir()
+    key = "k" * 64
+    monkeypatch.setattr(_cache, "_PROGRAM_DIR", [first])
+    _cache._store_soon(key, compiled)
+    _cache._PROGRAM_DIR[0] = second  # moved meanwhile: the write keeps its folder
+    _cache.wait_for_stores()
+    assert not _cache._STORING
+    assert [f.name for f in first.iterdir()] == [f"{key}.pickle"]  # whole: no temporary file left
+    assert not list(second.iterdir())
+    _cache._PROGRAM_DIR[0] = first
+    loaded = _cache._load(key)
+    np.testing.assert_array_equal(loaded(np.ones(3)), compiled(np.ones(3)))
+
+
 PAIR_SCRIPT = """
 import sys
 import jax, jax.numpy as jnp, numpy as np
@@ -196,6 +222,7 @@ for y in (0.3, 0.7):  # the same shapes: one pair of programs
     want_value, want_grad = jax.value_and_grad(f)(x, y, 3)
     out.append(bool(np.isclose(np.sum(value), want_value, rtol=1e-14, atol=0)))
     out.append(bool(np.allclose(grad, want_grad, rtol=1e-14, atol=0)))
+_cache.wait_for_stores()  # the store writes on threads of their own
 stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))  # none without the store
 print(TRACES[0], all(out), stored)
 """
