@@ -299,11 +299,13 @@ _STORING_LOCK = threading.Lock()
 def _store_soon(key: str, compiled) -> None:
     """:func:`_store` on a thread of its own, while the program already runs.
 
-    Serialising an executable (0.2–0.3 s for the optimiser's programs) releases the GIL
-    (``/tmp/s10/gil_ser.py``: a Python loop beside it ran as fast as alone), so it runs
-    on the second core while this thread goes on with the command. The CLI's ``main``
-    waits for it (:func:`wait_for_stores`) before it returns; the thread is not a daemon,
-    so a script's normal exit waits for it too."""
+    Writing the optimiser's program (3.7 MB) takes 0.3–0.5 s and holds the GIL for most
+    of it (``python -m benchmarks.store_gil``: a Python loop beside it ran at 13–15 % of
+    its speed), while XLA's compilation releases it. So a write gains where it overlaps a
+    compilation: the pair's forward program is written while the backward one compiles
+    (:func:`_compile_pair`); beside Python work it only takes turns with it. The CLI's
+    ``main`` waits for the writes (:func:`wait_for_stores`) before it returns; the thread
+    is not a daemon, so a script's normal exit waits for it too."""
     folder = _PROGRAM_DIR[0]  # as it is now: a test may point the store elsewhere meanwhile
     thread = threading.Thread(target=_store, args=(key, compiled, folder), name=f"jaxwheel-store-{key[:8]}")
     with _STORING_LOCK:

@@ -1,0 +1,60 @@
+"""A CLI command's timeline: when the program store compiles, writes and returns.
+
+    XDG_CACHE_HOME=$(mktemp -d) python -m benchmarks.cli_timeline optimize-pressure --preset paper --slip 0.2
+
+Runs ``jaxwheel <command ...>`` in this process (its printed output dropped) with the
+CLI's program store on, and prints, in seconds from the start of the script, when each
+compilation through the store (``_cache._fresh_compile``, ``_cache._compile_pair``) and
+each write of a program (``_cache._store``) began and ended, on which thread, and when
+``cli.main`` returned; then the process's CPU seconds. With an empty ``XDG_CACHE_HOME``
+the run is cold. For a before/after, run it once per checkout
+(``PYTHONPATH=<checkout>``), interleaved: a whole cold run scatters by ±1 s on a shared
+machine, the span from the end of a compilation to ``main``'s return much less.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import resource
+import sys
+import threading
+import time
+
+T0 = time.perf_counter()
+
+
+def main(argv: list[str]) -> int:
+    from jaxwheel import _cache, cli
+
+    log: list[tuple[float, str, str]] = []
+
+    def stamp(message: str) -> None:
+        log.append((time.perf_counter() - T0, threading.current_thread().name, message))
+
+    def timed(name: str, fn, label=lambda *a: ""):
+        def wrapper(*args, **kwargs):
+            stamp(f"{name} start {label(*args)}")
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                stamp(f"{name} end {label(*args)}")
+
+        return wrapper
+
+    # The store's steps, wrapped where the module looks them up (module globals).
+    _cache._store = timed("write", _cache._store, lambda key, *a: key[:8])
+    _cache._fresh_compile = timed("compile", _cache._fresh_compile, lambda key, *a: key[:8])
+    _cache._compile_pair = timed("compile pair", _cache._compile_pair, lambda keys, *a: keys[0][:8])
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main(argv)
+    stamp("main returned")
+    for t, thread, message in log:
+        print(f"{t:7.2f}  {thread:28s} {message}")
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    print(f"CPU {usage.ru_utime + usage.ru_stime:.2f} s, exit status {code}")
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
