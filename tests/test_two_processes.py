@@ -100,6 +100,18 @@ def test_an_error_here_is_raised_after_the_child_is_reaped(tmp_path, forked):
     assert all(_reaped(pid) for pid in forked)
 
 
+def test_a_fork_that_fails_leaves_every_job_here_in_order(monkeypatch):
+    def no_fork():
+        raise OSError(11, "Resource temporarily unavailable")
+
+    monkeypatch.setattr(tp, "_fork", no_fork)
+    order = []
+    here = [lambda: order.append("a")]
+    there = [lambda: order.append("b"), lambda: order.append("c")]
+    assert tp.run_in_two_processes(here, there, split=True) is False
+    assert order == ["a", "b", "c"]
+
+
 def test_without_a_split_every_job_runs_here_in_order(tmp_path):
     order = []
     here = [lambda: order.append("a"), lambda: order.append("b")]

@@ -98,7 +98,8 @@ def run_in_two_processes(
     every job here, ``here`` first.
 
     Returns True when the child ran ``there``; False when ``there`` ran in this process
-    (no fork, or the child failed or overran, as this module's docstring says).
+    (no fork, a fork that failed, or a child that failed or overran, as this module's
+    docstring says).
     """
     if split is None:
         split = fork_available()
@@ -107,7 +108,12 @@ def run_in_two_processes(
             job()
         return False
     deadline = time.perf_counter() + timeout_s
-    pid = _fork()
+    try:
+        pid = _fork()
+    except OSError:  # no process to be had (a process limit, no memory): all of it here
+        for job in (*here, *there):
+            job()
+        return False
     if pid == 0:
         _run_child(there)  # never returns
     try:
