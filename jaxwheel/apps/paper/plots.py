@@ -415,9 +415,10 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
     _save(fig, path)
 
 
-#: The figures drawn by the second process when :func:`make_figures` splits them: fig 3
-#: (four panels, 0.7–1.0 s in a warm process), fig 6 and fig 8 (0.2–0.3 s each), against
-#: fig 4 (0.5–0.7 s), fig 5 (0.4 s) and fig 7 (0.3 s) here (``/tmp/s10/prof_figs2.py``).
+#: The figures drawn by the second process when :func:`make_figures` splits them, chosen
+#: so that both halves cost about the same: fig 3 (four panels, 0.5 s in a warm process),
+#: fig 6 and fig 8 (0.2 s each), against fig 4 (0.5 s), fig 5 and fig 7 (0.2 s each)
+#: here (``python -m benchmarks.paper_figures``; benchmarks/RESULTS.md, "session 10").
 SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
 
 
