@@ -4,10 +4,10 @@
 
 Runs ``jaxwheel <command ...>`` in this process (its printed output dropped) with the
 CLI's program store on, and prints, in seconds from the start of the script, when each
-compilation through the store (``_cache._fresh_compile``, ``_cache._compile_pair``) and
-each write of a program (``_cache._store``) began and ended, on which thread, and when
-``cli.main`` returned; then the process's CPU seconds. With an empty ``XDG_CACHE_HOME``
-the run is cold. For a before/after, run it once per checkout
+compilation through the store (``_cache._fresh_compile``, ``_cache._compile_pair``), each
+load of a stored program (``_cache._load``) and each write (``_cache._store``) began and
+ended, on which thread, and when ``cli.main`` returned; then the process's CPU seconds.
+With an empty ``XDG_CACHE_HOME`` the run is cold. For a before/after, run it once per checkout
 (``PYTHONPATH=<checkout>``), interleaved: a whole cold run scatters by ±1 s on a shared
 machine, the span from the end of a compilation to ``main``'s return much less.
 """
@@ -44,6 +44,7 @@ def main(argv: list[str]) -> int:
 
     # The store's steps, wrapped where the module looks them up (module globals).
     _cache._store = timed("write", _cache._store, lambda key, *a: key[:8])
+    _cache._load = timed("load", _cache._load, lambda key, *a: key[:8])
     _cache._fresh_compile = timed("compile", _cache._fresh_compile, lambda key, *a: key[:8])
     _cache._compile_pair = timed("compile pair", _cache._compile_pair, lambda keys, *a: keys[0][:8])
     with contextlib.redirect_stdout(io.StringIO()):
