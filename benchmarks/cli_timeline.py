@@ -4,8 +4,8 @@
 
 Runs ``jaxwheel <command ...>`` in this process (its printed output dropped) with the
 CLI's program store on, and prints, in seconds from the start of the script, when each
-compilation through the store (``_cache._fresh_compile``, ``_cache._compile_pair``), each
-load of a stored program (``_cache._load``) and each write (``_cache._store``) began and
+compilation through the store (``_program_store._fresh_compile``, ``_vjp_pair._compile_pair``), each
+load of a stored program (``_program_store._load``) and each write (``_program_store._store``) began and
 ended, on which thread, and when ``cli.main`` returned; then the process's CPU seconds.
 With an empty ``XDG_CACHE_HOME`` the run is cold. For a before/after, run it once per checkout
 (``PYTHONPATH=<checkout>``), interleaved: a whole cold run scatters by ±1 s on a shared
@@ -25,7 +25,7 @@ T0 = time.perf_counter()
 
 
 def main(argv: list[str]) -> int:
-    from jaxwheel import _cache, cli
+    from jaxwheel import _program_store, _vjp_pair, cli
 
     log: list[tuple[float, str, str]] = []
 
@@ -43,10 +43,10 @@ def main(argv: list[str]) -> int:
         return wrapper
 
     # The store's steps, wrapped where the module looks them up (module globals).
-    _cache._store = timed("write", _cache._store, lambda key, *a: key[:8])
-    _cache._load = timed("load", _cache._load, lambda key, *a: key[:8])
-    _cache._fresh_compile = timed("compile", _cache._fresh_compile, lambda key, *a: key[:8])
-    _cache._compile_pair = timed("compile pair", _cache._compile_pair, lambda keys, *a: keys[0][:8])
+    _program_store._store = timed("write", _program_store._store, lambda key, *a: key[:8])
+    _program_store._load = timed("load", _program_store._load, lambda key, *a: key[:8])
+    _program_store._fresh_compile = timed("compile", _program_store._fresh_compile, lambda key, *a: key[:8])
+    _vjp_pair._compile_pair = timed("compile pair", _vjp_pair._compile_pair, lambda keys, *a: keys[0][:8])
     with contextlib.redirect_stdout(io.StringIO()):
         code = cli.main(argv)
     stamp("main returned")

@@ -4,7 +4,7 @@
 
 A Python loop counts its iterations for as long as a task takes, first alone and then
 with the task on a second thread. The task is either the write of the optimiser's kind
-of program to a program store (``jaxwheel._cache._store``: serialising the executable
+of program to a program store (``jaxwheel._program_store._store``: serialising the executable
 and writing the file) or XLA's compilation of the same program. A task that releases
 the GIL leaves the loop its full speed; one that holds it slows the loop. This decides
 where a write can run beside the command (docs/model.md, "Speed of one evaluation",
@@ -46,14 +46,14 @@ def _loop_rate(task=None) -> tuple[float, float]:
 
 def main() -> int:
     import jaxwheel as jw
-    from jaxwheel import _cache
+    from jaxwheel import _program_store
 
     f, x = optimiser_gradient_program()
     lowered = jw.jit(f, profile="latency").lower(x)
     compiled = lowered.compile()
     folder = Path(tempfile.mkdtemp())
     alone = max(_loop_rate()[0] for _ in range(5))  # the best of five 0.3 s windows
-    beside_write, write_s = _loop_rate(lambda: _cache._store("w" * 64, compiled, folder))
+    beside_write, write_s = _loop_rate(lambda: _program_store._store("w" * 64, compiled, folder))
     again = jw.jit(lambda p: f(p), profile="latency").lower(x)  # the same program, not yet compiled
     beside_compile, compile_s = _loop_rate(again.compile)
     size = (folder / f"{'w' * 64}.pickle").stat().st_size

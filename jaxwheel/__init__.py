@@ -21,11 +21,7 @@ from ._batched import static_state as static_state
 from ._batched import sweep as sweep
 from ._bekker import bekker_modulus as bekker_modulus
 from ._bulldozing import bulldozing_force as bulldozing_force
-from ._cache import VjpStructure as VjpStructure
-from ._cache import cached_call as cached_call
-from ._cache import compiled_vjp_pair as compiled_vjp_pair
 from ._cache import enable_compilation_cache as enable_compilation_cache
-from ._cache import program_store_enabled as program_store_enabled
 from ._compile import compiler_options as compiler_options
 from ._compile import jit as jit
 from ._dynamic import Performance as Performance
@@ -53,6 +49,8 @@ from ._presets import paper_soil as paper_soil
 from ._presets import paper_wheel as paper_wheel
 from ._profile import StressProfile as StressProfile
 from ._profile import stress_profile as stress_profile
+from ._program_store import cached_call as cached_call
+from ._program_store import program_store_enabled as program_store_enabled
 from ._pytree import pytree_dataclass as pytree_dataclass
 from ._quadrature import gauss_legendre as gauss_legendre
 from ._ranges import PARAMETER_RANGES as PARAMETER_RANGES
@@ -81,6 +79,8 @@ from ._stress import contact_geometry as contact_geometry
 from ._validate import check_range as check_range
 from ._validate import is_concrete as is_concrete
 from ._validity import Validity as Validity
+from ._vjp_pair import VjpStructure as VjpStructure
+from ._vjp_pair import compiled_vjp_pair as compiled_vjp_pair
 from ._wheel import Wheel as Wheel
 
 __version__ = "0.1.0"

@@ -1,5 +1,6 @@
-"""The CLI's persistent compilation cache (jaxwheel/_cache.py): where it goes, how to
-turn it off, and that the library import leaves JAX's settings alone."""
+"""The CLI's persistent compilation cache (jaxwheel/_cache.py) and its program store
+(_program_store.py, _vjp_pair.py, _beside_xla.py): where it goes, how to turn it off,
+and that the library import leaves JAX's settings alone."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import jax
 import numpy as np
 import pytest
 
-from jaxwheel import _cache
+from jaxwheel import _beside_xla, _cache, _program_store
 
 KEYS = (
     "jax_compilation_cache_dir",
@@ -77,7 +78,7 @@ def test_import_sets_no_cache_and_no_x64():
 PROGRAM_SCRIPT = """
 import functools, sys
 import jax, numpy as np
-from jaxwheel import _cache
+from jaxwheel import _cache, _program_store
 
 assert _cache.enable_compilation_cache() is not None
 jax.config.update("jax_enable_x64", True)
@@ -95,11 +96,11 @@ def jnp_sum(v):
 
 
 x, y = np.linspace(0.1, 1.0, 5), np.float64(0.3)
-got = _cache.cached_call(f, (x, y), dict(k=3), "k=3")
+got = _program_store.cached_call(f, (x, y), dict(k=3), "k=3")
 traced = TRACES[0]
 want = f(x, y, k=3)
 same = all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want)))
-_cache.wait_for_stores()  # the store writes on a thread of its own
+_program_store.wait_for_stores()  # the store writes on a thread of its own
 stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))
 # JAX's own cache keeps no second copy of the stored program (named jit_f_<key>; the
 # plain call above is jit_f).
@@ -147,19 +148,19 @@ def test_beside_xla_runs_its_task_once_on_a_thread_or_at_join():
     def task():
         ran.append(threading.current_thread().name)
 
-    started = _cache.run_beside_xla(task)
-    _cache._start_waiting_tasks()  # what a compilation or a load does first
+    started = _beside_xla.run_beside_xla(task)
+    _beside_xla._start_waiting_tasks()  # what a compilation or a load does first
     started.join()
     started.join()
     assert ran == ["jaxwheel-beside-xla"]
 
     ran.clear()
-    inline = _cache.run_beside_xla(task)
+    inline = _beside_xla.run_beside_xla(task)
     inline.join()  # no compilation came: it runs here
-    _cache._start_waiting_tasks()  # and does not run again later
+    _beside_xla._start_waiting_tasks()  # and does not run again later
     inline.join()
     assert ran == [threading.current_thread().name]
-    assert not _cache._WAITING
+    assert not _beside_xla._WAITING
 
 
 def test_a_program_is_written_on_a_thread_and_waited_for(tmp_path, monkeypatch):
@@ -174,22 +175,22 @@ def test_a_program_is_written_on_a_thread_and_waited_for(tmp_path, monkeypatch):
     first.mkdir()
     second.mkdir()
     key = "k" * 64
-    monkeypatch.setattr(_cache, "_PROGRAM_DIR", [first])
-    _cache._store_soon(key, compiled)
-    _cache._PROGRAM_DIR[0] = second  # moved meanwhile: the write keeps its folder
-    _cache.wait_for_stores()
-    assert not _cache._STORING
+    monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [first])
+    _program_store._store_soon(key, compiled)
+    _program_store._PROGRAM_DIR[0] = second  # moved meanwhile: the write keeps its folder
+    _program_store.wait_for_stores()
+    assert not _program_store._STORING
     assert [f.name for f in first.iterdir()] == [f"{key}.pickle"]  # whole: no temporary file left
     assert not list(second.iterdir())
-    _cache._PROGRAM_DIR[0] = first
-    loaded = _cache._load(key)
+    _program_store._PROGRAM_DIR[0] = first
+    loaded = _program_store._load(key)
     np.testing.assert_array_equal(loaded(np.ones(3)), compiled(np.ones(3)))
 
 
 PAIR_SCRIPT = """
 import sys
 import jax, jax.numpy as jnp, numpy as np
-from jaxwheel import _cache
+from jaxwheel import _cache, _program_store, _vjp_pair
 
 if sys.argv[1] == "store":
     assert _cache.enable_compilation_cache() is not None
@@ -216,13 +217,13 @@ def f(x, y, k):
 out = []
 for y in (0.3, 0.7):  # the same shapes: one pair of programs
     x, y = np.linspace(0.1, 1.0, 5), np.float64(y)
-    fwd, bwd = _cache.compiled_vjp_pair(forward, backward, (x, y), dict(k=3), "k=3")
+    fwd, bwd = _vjp_pair.compiled_vjp_pair(forward, backward, (x, y), dict(k=3), "k=3")
     value, total, residuals = fwd(x, y)
     grad = bwd(residuals, np.ones_like(value))
     want_value, want_grad = jax.value_and_grad(f)(x, y, 3)
     out.append(bool(np.isclose(np.sum(value), want_value, rtol=1e-14, atol=0)))
     out.append(bool(np.allclose(grad, want_grad, rtol=1e-14, atol=0)))
-_cache.wait_for_stores()  # the store writes on threads of their own
+_program_store.wait_for_stores()  # the store writes on threads of their own
 stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))  # none without the store
 print(TRACES[0], all(out), stored)
 """

@@ -69,7 +69,7 @@ def test_latency_profile_adds_its_options_and_keeps_the_values():
 
 
 def test_cached_programs_compile_with_their_functions_profile(monkeypatch):
-    from jaxwheel import _cache
+    from jaxwheel import _program_store
 
     seen = []
     real_jit = _compile.jit
@@ -80,6 +80,6 @@ def test_cached_programs_compile_with_their_functions_profile(monkeypatch):
 
     monkeypatch.setattr(_compile, "jit", recording_jit)
     fn = jw.jit(_integrand_sum, profile="latency")
-    compiled = _cache._fresh_compile("0" * 64, fn, (jnp.ones((2, 3)),), {})
+    compiled = _program_store._fresh_compile("0" * 64, fn, (jnp.ones((2, 3)),), {})
     assert seen == ["latency"]
     np.testing.assert_allclose(compiled(jnp.ones((2, 3))), _integrand_sum(jnp.ones((2, 3))), rtol=1e-14)

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import jaxwheel as jw
-from jaxwheel._cache import BesideXla, run_beside_xla
+from jaxwheel._beside_xla import BesideXla, run_beside_xla
 
 from ._common import UsageError, add_braking_model, add_gravity, add_torque
 
@@ -123,7 +123,7 @@ def _write_files(study, out: Path, json_path: Path, command: str, plotting: Besi
 
 def _import_plots() -> None:
     """Import the figures' module (matplotlib: 0.5–0.7 s). Run beside the study's
-    compilation or load (:func:`jaxwheel._cache.run_beside_xla`), where XLA releases the
+    compilation or load (:func:`jaxwheel._beside_xla.run_beside_xla`), where XLA releases the
     GIL: on a warm run the load and the import took 0.58–0.79 s together against
     1.25–1.37 s one after the other (benchmarks/RESULTS.md, "session 9"). A failed import
     is tried again by ``_write_files``, which raises it as usual."""

@@ -20,7 +20,6 @@ import jax
 import numpy as np
 
 import jaxwheel as jw
-from jaxwheel._cache import cached_call
 
 #: Table 2's wheel load as a mass [kg]; W = mass × g.
 PAPER_MASS_KG = 5.0
@@ -160,7 +159,7 @@ def _study_core(soil, wheels, load, slips, options):
 
     The inputs were validated eagerly (:func:`_validate`); traced, the library calls
     skip their own checks and compute the same numbers. One program instead of two, and
-    one the CLI can keep compiled between runs (:func:`jaxwheel._cache.cached_call`).
+    one the CLI can keep compiled between runs (:func:`jaxwheel.cached_call`).
     The static state is the sweep's own (every slip of a design carries the same masked
     ``solve_static``), not a second static solve traced and compiled beside it.
     """
@@ -171,7 +170,7 @@ def _study_core(soil, wheels, load, slips, options):
 def _solve(setup: _Setup):
     """The static state and the sweep over ``setup.all_slips`` (inputs checked eagerly first)."""
     jw.validate_inputs(setup.soil, setup.wheels, setup.load, setup.all_slips)
-    return cached_call(
+    return jw.cached_call(
         _study_core,
         (setup.soil, setup.wheels, setup.load, np.asarray(setup.all_slips, float)),
         dict(options=setup.options),
