@@ -49,8 +49,9 @@ _WAITING_LOCK = threading.Lock()  # compiled_vjp_pair loads its two programs on 
 
 
 def run_beside_xla(task: Callable[[], None]) -> BesideXla:
-    """Run ``task`` (no arguments; it must not raise) on a thread while :func:`cached_call`
-    next compiles or loads a program; ``join()`` the handle before using its result."""
+    """Run ``task`` (no arguments; it must not raise) on a thread while the CLI's program
+    store (:func:`jaxwheel.cached_call`, :func:`jaxwheel.compiled_vjp_pair`) next compiles
+    or loads a program; ``join()`` the handle before using its result."""
     handle = BesideXla(task)
     with _WAITING_LOCK:
         _WAITING.append(handle)

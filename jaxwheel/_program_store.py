@@ -231,8 +231,9 @@ def _prune(folder: Path) -> None:
 
 
 def program_store_enabled() -> bool:
-    """Whether :func:`cached_call` and :func:`compiled_vjp_pair` keep compiled programs
-    on disk in this process (the CLI turns the store on: :func:`enable_compilation_cache`)."""
+    """Whether :func:`cached_call` and :func:`jaxwheel.compiled_vjp_pair` keep compiled
+    programs on disk in this process (the CLI turns the store on:
+    :func:`jaxwheel.enable_compilation_cache`)."""
     return _enabled()
 
 
@@ -252,7 +253,7 @@ def cached_call(fn, args: tuple, static: dict | None = None, static_key: str | N
     ``static`` its static keyword arguments and ``static_key`` a text that identifies
     them across processes (e.g. their ``repr`` where it is stable); ``static_key=None``
     means the call cannot be keyed and runs as a plain call. Without the cache
-    (:func:`enable_compilation_cache` not called, or ``JAXWHEEL_NO_CACHE``) it is a plain
+    (:func:`jaxwheel.enable_compilation_cache` not called, or ``JAXWHEEL_NO_CACHE``) it is a plain
     call too. The values are the same: the executable is the one ``jax.jit`` compiles
     for this call, stored and read back.
     """

@@ -127,7 +127,7 @@ def compiled_vjp_pair(forward, backward, args: tuple, static: dict, static_key: 
     store (one key each, the backward's derived from the forward's). Both are compiled
     at once, the forward on a second thread (module comment above); stored, both are
     loaded, the backward on a second thread. ``static_key`` identifies ``static`` across
-    processes, as for :func:`cached_call`.
+    processes, as for :func:`jaxwheel.cached_call`.
     """
     import hashlib
 
