@@ -58,13 +58,11 @@ def _fork() -> int:
 
 def _run_child(jobs: Sequence[Job]) -> None:
     """The child's whole life: the jobs, then ``os._exit`` (no atexit handlers, no return)."""
-    status = 1
+    status = 1  # kept if a job raises: the parent runs these jobs again and raises there
     try:
         for job in jobs:
             job()
         status = 0
-    except BaseException:  # noqa: BLE001 - the parent runs these jobs again and raises there
-        status = 1
     finally:
         os._exit(status)
 
