@@ -30,6 +30,7 @@ from ._compile import jit
 from ._dynamic import Performance
 from ._load import Load
 from ._options import DEFAULT_OPTIONS, ModelOptions
+from ._program_store import cached_call
 from ._soil import Soil
 from ._stress import (
     SECTION_NAMES,
@@ -172,7 +173,11 @@ def stress_profile(
     if abs(slip_value - _scalar(slip)) > 8 * eps:
         raise ValueError(f"stress_profile: result is for slip {slip_value}, not for slip = {_scalar(slip)}")
     static = result.static
-    g, limits = _geometry(jnp.asarray(result.z_flat), soil, wheel, static, jnp.asarray(result.slip))
+    # Both programs through the CLI's program store (a plain call elsewhere): a warm
+    # ``jaxwheel paper`` loads them instead of tracing and lowering them again.
+    g, limits = cached_call(
+        _geometry, (jnp.asarray(result.z_flat), soil, wheel, static, jnp.asarray(result.slip)), {}, ""
+    )
     theta_r, theta_t = _scalar(g.theta_r), _scalar(g.theta_t)
     theta_m, theta_f = _scalar(g.theta_m), _scalar(g.theta_f)
     has_rear = bool(theta_r < -theta_t)
@@ -186,15 +191,19 @@ def stress_profile(
     pieces = [(code, _scalar(lo), _scalar(hi)) for code, (lo, hi) in zip(SECTION_ORDER, limits, strict=True)]
     pieces = [p for p in pieces if p[2] > p[1]]
     theta_np, code_np = _sample(pieces, n_points)
-    sigma, tau, j = _profile_values(
-        jnp.asarray(theta_np, jnp.result_type(wheel.D)),
-        jnp.asarray(code_np),
-        jnp.asarray(result.z_flat),
-        soil,
-        wheel,
-        static,
-        jnp.asarray(result.slip),
-        options,
+    sigma, tau, j = cached_call(
+        _profile_values,
+        (
+            jnp.asarray(theta_np, jnp.result_type(wheel.D)),
+            jnp.asarray(code_np),
+            jnp.asarray(result.z_flat),
+            soil,
+            wheel,
+            static,
+            jnp.asarray(result.slip),
+        ),
+        dict(options=options),
+        repr(options),
     )
     return StressProfile(
         theta=theta_np,

@@ -252,3 +252,49 @@ def test_compiled_vjp_pair_gives_value_and_gradient_and_keeps_both_programs(tmp_
         assert run() == ["0", "True", "2"]  # loaded: nothing traced
     else:
         assert run() == ["1", "True", "0"]
+
+
+PROFILE_SCRIPT = """
+import sys
+import jax, numpy as np
+import jaxwheel as jw
+from jaxwheel import _cache, _program_store
+
+if sys.argv[1] == "store":
+    assert _cache.enable_compilation_cache() is not None
+jax.config.update("jax_enable_x64", True)
+soil, wheels, load = jw.paper_case()
+prof = jw.stress_profile(soil, wheels[2], load, 0.3)
+np.save(sys.argv[2], np.concatenate([prof.theta, prof.sigma, prof.tau, prof.j,
+        [prof.theta_r, prof.theta_t, prof.theta_m, prof.theta_f]]))
+_program_store.wait_for_stores()
+print(len(list((_cache.cache_directory() / "programs").glob("*.pickle"))))
+"""
+
+
+def test_stress_profile_through_the_program_store_gives_the_plain_values(tmp_path):
+    """``jw.stress_profile``'s two programs go through the CLI's store (a warm ``jaxwheel
+    paper`` loads them): stored by a first process, loaded by a second, the samples and
+    section limits equal, bit for bit, those of a process without the store."""
+    script = tmp_path / "profile.py"
+    script.write_text(PROFILE_SCRIPT)
+    env = {k: v for k, v in __import__("os").environ.items() if k != _cache.NO_CACHE_ENV}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    env["PYTHONPATH"] = str(Path(__file__).parents[1])
+
+    def run(mode, name):
+        out = subprocess.run([sys.executable, str(script), mode, str(tmp_path / name)], env=env,
+                             capture_output=True, text=True, timeout=300, cwd=str(tmp_path))  # fmt: skip
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.split(), np.load(tmp_path / f"{name}.npy")
+
+    stored, cold = run("store", "cold")
+    assert stored == ["2"]  # the geometry and the stresses
+    programs = tmp_path / "cache" / "jaxwheel" / "programs"
+    written = {f.name: f.stat().st_mtime_ns for f in programs.glob("*.pickle")}
+    again, warm = run("store", "warm")
+    assert again == ["2"]
+    # Loaded, not compiled again: a fresh compilation would have written its program anew.
+    assert {f.name: f.stat().st_mtime_ns for f in programs.glob("*.pickle")} == written
+    _, plain = run("plain", "plain")
+    assert cold.size > 240 and np.array_equal(cold, plain) and np.array_equal(warm, plain)
