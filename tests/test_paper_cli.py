@@ -386,3 +386,50 @@ def test_rigid_claim_uses_the_rigid_flag():
     cases[3] = _case(10000.0, rigid=False, delta_t=1e-5)
     claim = claims.claim_rigid(_study(cases))
     assert claim.verdict == checks.FAILS and "θ_t" in claim.summary
+
+
+def _layout_faults(fig) -> list[str]:
+    """What of a drawn figure leaves the canvas or runs into another part: the figure's
+    tight box (every label, title, legend and text) against the canvas, and the panels'
+    tight boxes (each with its tick labels, labels, title and legend), the title above
+    all and the figure's legends against each other."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    w, h = fig.get_size_inches()
+    box = fig.get_tightbbox(renderer)  # inches
+    tol = 0.01
+    faults = []
+    if box.x0 < -tol or box.y0 < -tol or box.x1 > w + tol or box.y1 > h + tol:
+        faults.append(f"drawn parts {box} leave the {w} × {h} in canvas")
+    parts = [(f"panel {i}", ax.get_tightbbox(renderer)) for i, ax in enumerate(fig.axes) if ax.get_visible()]
+    if fig._suptitle is not None:
+        parts.append(("title", fig._suptitle.get_window_extent(renderer)))
+    parts += [(f"figure legend {i}", leg.get_window_extent(renderer)) for i, leg in enumerate(fig.legends)]
+    for i, (name_a, a) in enumerate(parts):
+        for name_b, b in parts[i + 1 :]:
+            if a.overlaps(b):
+                faults.append(f"{name_a} {a} runs into {name_b} {b}")
+    return faults
+
+
+@pytest.mark.parametrize("gravity", ["earth", "moon"])
+def test_figure_layout_keeps_every_part_on_the_canvas_and_apart(monkeypatch, gravity):
+    """The figures' fixed margins (plots._figure) hold what the study puts in them: on
+    Earth (a wheel without equilibrium, a bottomed-out one, η > 1 circles) and on the
+    Moon (every wheel solved), braking slips included, nothing leaves the canvas and no
+    panel's labels, title or legend run into another's."""
+    import matplotlib.pyplot as plt
+
+    from jaxwheel.apps.paper import plots
+
+    drawn = {}
+    monkeypatch.setattr(plots, "_save", lambda fig, path: drawn.__setitem__(path.name, fig))
+    result = study.run_study(slip_step=STEP, braking=True, gravity=gravity)
+    plots.make_figures(result, "unused", split=False)
+    assert sorted(drawn) == sorted(FIGURES)
+    try:
+        faults = {name: _layout_faults(fig) for name, fig in drawn.items()}
+    finally:
+        for fig in drawn.values():
+            plt.close(fig)
+    assert not any(faults.values()), faults

@@ -153,22 +153,55 @@ def _title(study: PaperStudy, what: str) -> str:
     )
 
 
+def _figure(rows: int, cols: int, figsize, *, left, right, bottom, top, wgap=0.0, hgap=0.0):
+    """A figure with a rows × cols grid of axes at fixed margins and gaps, all in inches.
+
+    Fixed, not matplotlib's constrained layout: that measures every panel's labels,
+    legends and titles twice before the figure is drawn, and took 35 % of the figures'
+    time (``python -m
+    benchmarks.paper_figures``; benchmarks/RESULTS.md, "session 11"). What the figures
+    hold is fixed by the study (four wheels, these fonts and sizes), so fixed room holds
+    it: tests/test_paper_cli.py checks, for two studies, that no text leaves the
+    canvas and that no panel's labels, title or legend run into another's.
+    """
+    w, h = figsize
+    axes_w = (w - left - right - (cols - 1) * wgap) / cols
+    axes_h = (h - top - bottom - (rows - 1) * hgap) / rows
+    grid = dict(
+        left=left / w,
+        right=1.0 - right / w,
+        bottom=bottom / h,
+        top=1.0 - top / h,
+        wspace=wgap / axes_w,  # matplotlib's gaps are fractions of the mean axes size
+        hspace=hgap / axes_h,
+    )
+    return plt.subplots(rows, cols, figsize=figsize, squeeze=False, gridspec_kw=grid)
+
+
+def _single_axes():
+    """Figs 6–8: one axes, title above, legend inside."""
+    fig, axes = _figure(1, 1, (8, 5.5), left=0.85, right=0.2, bottom=0.6, top=0.4)
+    return fig, axes[0, 0]
+
+
 def _save(fig, path: Path) -> None:
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
 
 
 def fig_sinkage(study: PaperStudy, path: Path) -> None:
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.6), constrained_layout=True)
+    # Room below the panels for the legend: up to five entries in two columns.
+    fig, axes = _figure(1, 2, (13, 5.6), left=0.75, right=0.2, bottom=1.2, top=0.45, wgap=0.85)
+    axes = axes.ravel()
     handles = _slip_panel(axes[0], study, "z", 1e3, "sinkage z of the undeformed circle [mm]", legend=False)
     _slip_panel(axes[1], study, "z_flat", 1e3, "rut depth z − δ_t [mm]", legend=False)
-    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=7.5)
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.01), ncols=2, fontsize=7.5)
     fig.suptitle(_title(study, "Fig 5: wheel sinkage"), fontsize=10)
     _save(fig, path)
 
 
 def fig_drawbar_pull(study: PaperStudy, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
+    fig, ax = _single_axes()
     ax.axhline(0.0, color="0.5", linewidth=0.8)
     _slip_panel(ax, study, "DP", 1.0, "drawbar pull DP [N]")
     ax.set_title(_title(study, "Fig 6: drawbar pull"), fontsize=9)
@@ -176,14 +209,14 @@ def fig_drawbar_pull(study: PaperStudy, path: Path) -> None:
 
 
 def fig_torque(study: PaperStudy, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
+    fig, ax = _single_axes()
     _slip_panel(ax, study, "T", 1.0, "driving (resistance) torque T [N·m]")
     ax.set_title(_title(study, "Fig 7: resistance torque"), fontsize=9)
     _save(fig, path)
 
 
 def fig_efficiency(study: PaperStudy, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
+    fig, ax = _single_axes()
     ax.axhline(100.0, color=FLAG_COLOR, linewidth=0.8, linestyle="--")
     ax.axhline(0.0, color="0.5", linewidth=0.8)
     # η is a driving efficiency (eq 18): driving slips only.
@@ -219,7 +252,8 @@ def _state_handle(text: str) -> Line2D:
 def _panels(n: int, figsize):
     cols = min(n, 4) if n != 4 else 2
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=figsize, constrained_layout=True, squeeze=False)
+    # Between rows: the upper panel's x label and the lower one's title.
+    fig, axes = _figure(rows, cols, figsize, left=0.75, right=0.2, bottom=0.6, top=0.7, wgap=0.8, hgap=0.95)
     return fig, axes.ravel()
 
 
@@ -405,7 +439,9 @@ def _wheel_panel(ax, study: PaperStudy, case: WheelCase) -> None:
 def fig_deflection(study: PaperStudy, path: Path) -> None:
     """Each wheel to scale at the profile slip: deformed shape, contact patch, surface, rut."""
     n = len(study.cases)
-    fig, axes = plt.subplots(1, n, figsize=(3.7 * n, 5.6), constrained_layout=True, squeeze=False)
+    # Room below each panel for its legend (the state, wrapped, and six entries); each
+    # panel keeps its aspect inside its share, centred.
+    fig, axes = _figure(1, n, (3.7 * n, 5.6), left=0.75, right=0.15, bottom=1.55, top=0.7, wgap=1.1)
     for ax, case in zip(axes.ravel(), study.cases, strict=True):
         _wheel_panel(ax, study, case)
     fig.suptitle(
@@ -416,9 +452,10 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
 
 
 #: The figures drawn by the second process when :func:`make_figures` splits them, chosen
-#: so that both halves cost about the same: fig 3 (four panels, 0.5 s in a warm process),
-#: fig 6 and fig 8 (0.2 s each), against fig 4 (0.5 s), fig 5 and fig 7 (0.2 s each)
-#: here (``python -m benchmarks.paper_figures``; benchmarks/RESULTS.md, "session 10").
+#: so that both halves cost about the same: fig 3 (four panels, 0.44 s in a warm process),
+#: fig 6 and fig 8 (0.16–0.18 s each), against fig 4 (0.47 s), fig 5 (0.25 s) and fig 7
+#: (0.17 s) here; 0.77–0.83 s against 0.87–0.91 s (``python -m benchmarks.paper_figures``;
+#: benchmarks/RESULTS.md, "session 11").
 SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
 
 
