@@ -185,7 +185,9 @@ def _single_axes():
 
 
 def _save(fig, path: Path) -> None:
-    fig.savefig(path, dpi=DPI)
+    # zlib level 3, not Pillow's default 6: the same pixels, the six files 815 kB instead
+    # of 774 kB, encoded in 0.21 s instead of 0.33 s (a sixth of their drawing time).
+    fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 3})
     plt.close(fig)
 
 
