@@ -393,8 +393,14 @@ def _layout_faults(fig) -> list[str]:
     tight box (every label, title, legend and text) against the canvas, and the panels'
     tight boxes (each with its tick labels, labels, title and legend), the title above
     all and the figure's legends against each other."""
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from jaxwheel.apps.paper.plots import DPI
+
+    fig.set_dpi(DPI)  # as saved
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
     w, h = fig.get_size_inches()
     box = fig.get_tightbbox(renderer)  # inches
     tol = 0.01
@@ -418,8 +424,6 @@ def test_figure_layout_keeps_every_part_on_the_canvas_and_apart(monkeypatch, gra
     Earth (a wheel without equilibrium, a bottomed-out one, η > 1 circles) and on the
     Moon (every wheel solved), braking slips included, nothing leaves the canvas and no
     panel's labels, title or legend run into another's."""
-    import matplotlib.pyplot as plt
-
     from jaxwheel.apps.paper import plots
 
     drawn = {}
@@ -427,9 +431,5 @@ def test_figure_layout_keeps_every_part_on_the_canvas_and_apart(monkeypatch, gra
     result = study.run_study(slip_step=STEP, braking=True, gravity=gravity)
     plots.make_figures(result, "unused", split=False)
     assert sorted(drawn) == sorted(FIGURES)
-    try:
-        faults = {name: _layout_faults(fig) for name, fig in drawn.items()}
-    finally:
-        for fig in drawn.values():
-            plt.close(fig)
+    faults = {name: _layout_faults(fig) for name, fig in drawn.items()}
     assert not any(faults.values()), faults

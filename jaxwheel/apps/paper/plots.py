@@ -1,4 +1,4 @@
-"""Figures of ``jaxwheel paper`` (matplotlib, Agg backend): the paper's Figs 3–8, computed.
+"""Figures of ``jaxwheel paper`` (matplotlib's object API, PNG by Agg): the paper's Figs 3–8, computed.
 
 Every figure plots numbers of a :class:`jaxwheel.apps.paper.study.PaperStudy` (the library's
 results) and nothing else. Cases the model cannot solve are never silently missing: a
@@ -18,16 +18,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-
-from .notes import slip_ranges  # noqa: E402
-from .study import PaperStudy, WheelCase  # noqa: E402
+from .notes import slip_ranges
+from .study import PaperStudy, WheelCase
 
 #: Okabe–Ito colours (colour-blind safe), black for the stiffest wheel as in the paper.
 COLORS = ("#E69F00", "#0072B2", "#009E73", "#000000", "#CC79A7", "#D55E00")
@@ -175,7 +171,10 @@ def _figure(rows: int, cols: int, figsize, *, left, right, bottom, top, wgap=0.0
         wspace=wgap / axes_w,  # matplotlib's gaps are fractions of the mean axes size
         hspace=hgap / axes_h,
     )
-    return plt.subplots(rows, cols, figsize=figsize, squeeze=False, gridspec_kw=grid)
+    # matplotlib's object API, not pyplot: no global figure manager to register with and
+    # close, and 0.05–0.1 s less to import; savefig draws a PNG on an Agg canvas.
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(rows, cols, squeeze=False, gridspec_kw=grid)
 
 
 def _single_axes():
@@ -188,7 +187,6 @@ def _save(fig, path: Path) -> None:
     # zlib level 3, not Pillow's default 6: the same pixels, the six files 815 kB instead
     # of 774 kB, encoded in 0.21 s instead of 0.33 s (a sixth of their drawing time).
     fig.savefig(path, dpi=DPI, pil_kwargs={"compress_level": 3})
-    plt.close(fig)
 
 
 def fig_sinkage(study: PaperStudy, path: Path) -> None:
