@@ -154,11 +154,11 @@ def _figure(rows: int, cols: int, figsize, *, left, right, bottom, top, wgap=0.0
 
     Fixed, not matplotlib's constrained layout: that measures every panel's labels,
     legends and titles twice before the figure is drawn, and took 35 % of the figures'
-    time (``python -m
-    benchmarks.paper_figures``; benchmarks/RESULTS.md, "session 11"). What the figures
+    time (the six figures' sum: 2.34 s with it, 1.67 s without; ``python -m
+    benchmarks.paper_figures``, benchmarks/RESULTS.md, "session 11"). What the figures
     hold is fixed by the study (four wheels, these fonts and sizes), so fixed room holds
-    it: tests/test_paper_cli.py checks, for two studies, that no text leaves the
-    canvas and that no panel's labels, title or legend run into another's.
+    it: tests/test_paper_cli.py checks, for two studies, that no text leaves the canvas
+    and that no panel's labels, title or legend run into another's.
     """
     w, h = figsize
     axes_w = (w - left - right - (cols - 1) * wgap) / cols
@@ -172,7 +172,8 @@ def _figure(rows: int, cols: int, figsize, *, left, right, bottom, top, wgap=0.0
         hspace=hgap / axes_h,
     )
     # matplotlib's object API, not pyplot: no global figure manager to register with and
-    # close, and 0.05–0.1 s less to import; savefig draws a PNG on an Agg canvas.
+    # close, and the module imports in median 0.58 s instead of 0.80 s; savefig draws a
+    # PNG on an Agg canvas.
     fig = Figure(figsize=figsize)
     return fig, fig.subplots(rows, cols, squeeze=False, gridspec_kw=grid)
 
