@@ -172,12 +172,10 @@ def stress_profile(
     eps = float(np.finfo(np.asarray(result.slip).dtype).eps)
     if abs(slip_value - _scalar(slip)) > 8 * eps:
         raise ValueError(f"stress_profile: result is for slip {slip_value}, not for slip = {_scalar(slip)}")
-    static = result.static
+    lane = (jnp.asarray(result.z_flat), soil, wheel, result.static, jnp.asarray(result.slip))
     # Both programs through the CLI's program store (a plain call elsewhere): a warm
     # ``jaxwheel paper`` loads them instead of tracing and lowering them again.
-    g, limits = cached_call(
-        _geometry, (jnp.asarray(result.z_flat), soil, wheel, static, jnp.asarray(result.slip)), {}, ""
-    )
+    g, limits = cached_call(_geometry, lane, {}, "")
     theta_r, theta_t = _scalar(g.theta_r), _scalar(g.theta_t)
     theta_m, theta_f = _scalar(g.theta_m), _scalar(g.theta_f)
     has_rear = bool(theta_r < -theta_t)
@@ -191,20 +189,8 @@ def stress_profile(
     pieces = [(code, _scalar(lo), _scalar(hi)) for code, (lo, hi) in zip(SECTION_ORDER, limits, strict=True)]
     pieces = [p for p in pieces if p[2] > p[1]]
     theta_np, code_np = _sample(pieces, n_points)
-    sigma, tau, j = cached_call(
-        _profile_values,
-        (
-            jnp.asarray(theta_np, jnp.result_type(wheel.D)),
-            jnp.asarray(code_np),
-            jnp.asarray(result.z_flat),
-            soil,
-            wheel,
-            static,
-            jnp.asarray(result.slip),
-        ),
-        dict(options=options),
-        repr(options),
-    )
+    samples = (jnp.asarray(theta_np, jnp.result_type(wheel.D)), jnp.asarray(code_np))
+    sigma, tau, j = cached_call(_profile_values, samples + lane, dict(options=options), repr(options))
     return StressProfile(
         theta=theta_np,
         sigma=np.asarray(sigma),
