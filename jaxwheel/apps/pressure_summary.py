@@ -21,10 +21,7 @@ def plot_objective(path: Path, curve: dict, res, case: dict) -> None:
         res: the :class:`optimize.OptimumResult` of the search.
         case: the case record (``preset``, ``W_N``) for the title.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # the object API, not pyplot (apps/paper/plots.py)
 
     p = curve["P_w"]
     y = curve["objective"]
@@ -36,7 +33,8 @@ def plot_objective(path: Path, curve: dict, res, case: dict) -> None:
     infeasible = ~(curve["static_equilibrium"] & curve["dynamic_equilibrium"])
     bottomed = ~infeasible & ~curve["bottoming_out"]
     other = ~ok & ~infeasible & ~bottomed
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig = Figure(figsize=(7.5, 4.5))
+    ax = fig.subplots()
     shades = (
         (infeasible, "0.75", "no static/dynamic equilibrium"),
         (bottomed, "tab:orange", "bottomed out (delta_t > h)"),
@@ -75,4 +73,3 @@ def plot_objective(path: Path, curve: dict, res, case: dict) -> None:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
