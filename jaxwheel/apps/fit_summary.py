@@ -56,17 +56,14 @@ def plot_fits(
     at the median load of the data (the rows' loads differ a little, so the markers,
     not the line, are what the residuals measure).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # the object API, not pyplot (apps/paper/plots.py)
 
     data = fits[0].data
     qs = [q for q in opt.QUANTITIES if q in fits[0].rms]
-    fig, axes = plt.subplots(
+    fig = Figure(figsize=(5.2 * len(qs), 6.2))
+    axes = fig.subplots(
         2,
         len(qs),
-        figsize=(5.2 * len(qs), 6.2),
         squeeze=False,
         gridspec_kw={"height_ratios": [3, 1.4]},
         sharex="col",
@@ -120,4 +117,3 @@ def plot_fits(
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
