@@ -149,6 +149,19 @@ def _title(study: PaperStudy, what: str) -> str:
     )
 
 
+def _panel_title(ax, text: str) -> None:
+    """A panel's title, at 9 pt, placed at the top of the axes (``y=1.0``).
+
+    Placed, not left to matplotlib: a title it places itself makes every draw measure
+    the panel's y tick labels first (``Axes._update_title_position``, to lift the title
+    above an offset text these panels do not have), which the axis draw then does again.
+    The PNG files are byte for byte the same either way (Earth and Moon, with and without
+    braking). The gain is small: the six figures drawn alternately each way in one
+    process (``python -m benchmarks.figure_titles``) took a median 0–12 % less CPU time
+    in four runs, within this machine's noise (benchmarks/RESULTS.md, "session 12")."""
+    ax.set_title(text, fontsize=9, y=1.0)
+
+
 def _figure(rows: int, cols: int, figsize, *, left, right, bottom, top, wgap=0.0, hgap=0.0):
     """A figure with a rows × cols grid of axes at fixed margins and gaps, all in inches.
 
@@ -205,14 +218,14 @@ def fig_drawbar_pull(study: PaperStudy, path: Path) -> None:
     fig, ax = _single_axes()
     ax.axhline(0.0, color="0.5", linewidth=0.8)
     _slip_panel(ax, study, "DP", 1.0, "drawbar pull DP [N]")
-    ax.set_title(_title(study, "Fig 6: drawbar pull"), fontsize=9)
+    _panel_title(ax, _title(study, "Fig 6: drawbar pull"))
     _save(fig, path)
 
 
 def fig_torque(study: PaperStudy, path: Path) -> None:
     fig, ax = _single_axes()
     _slip_panel(ax, study, "T", 1.0, "driving (resistance) torque T [N·m]")
-    ax.set_title(_title(study, "Fig 7: resistance torque"), fontsize=9)
+    _panel_title(ax, _title(study, "Fig 7: resistance torque"))
     _save(fig, path)
 
 
@@ -236,7 +249,7 @@ def fig_efficiency(study: PaperStudy, path: Path) -> None:
             fontsize=7,
         )
     ax.text(0.005, 101.0, "η = 100 %", color=FLAG_COLOR, fontsize=7, va="bottom")
-    ax.set_title(_title(study, "Fig 8: tractive efficiency"), fontsize=9)
+    _panel_title(ax, _title(study, "Fig 8: tractive efficiency"))
     _save(fig, path)
 
 
@@ -318,7 +331,7 @@ def _mark_section_limits(ax, prof) -> None:
 
 def _stress_panel(ax, study: PaperStudy, case: WheelCase) -> None:
     """One wheel's σ(θ), τ(θ) at the profile slip, or the reason it has none."""
-    ax.set_title(f"P_w = {case.P_w:g} Pa, s = {study.stress_slip:g}", fontsize=9)
+    _panel_title(ax, f"P_w = {case.P_w:g} Pa, s = {study.stress_slip:g}")
     ax.set_xlabel("contact angle θ [°] (from the downward vertical, + forward)")
     ax.set_ylabel("stress [kPa]")
     prof = case.profile
@@ -398,7 +411,7 @@ def _wheel_panel(ax, study: PaperStudy, case: WheelCase) -> None:
     r = study.wheel_params["D"] / 2.0
     h = study.wheel_params["h"]
     mm = 1e3
-    ax.set_title(f"P_w = {case.P_w:g} Pa", fontsize=9)
+    _panel_title(ax, f"P_w = {case.P_w:g} Pa")
     ax.set_aspect("equal")
     ax.set_xlim(-1.35 * r * mm, 1.35 * r * mm)
     ax.set_ylim(-1.1 * r * mm, 2.1 * r * mm)
