@@ -1,12 +1,16 @@
 """A CLI command's timeline: when the program store compiles, writes and returns.
 
-    XDG_CACHE_HOME=$(mktemp -d) python -m benchmarks.cli_timeline optimize-pressure --preset paper --slip 0.2
+    XDG_CACHE_HOME=$(mktemp -d) python -m benchmarks.cli_timeline [--jax-stages] \
+        optimize-pressure --preset paper --slip 0.2
 
 Runs ``jaxwheel <command ...>`` in this process (its printed output dropped) with the
 CLI's program store on, and prints, in seconds from the start of the script, when each
 compilation through the store (``_program_store._fresh_compile``, ``_vjp_pair._compile_pair``), each
 load of a stored program (``_program_store._load``) and each write (``_program_store._store``) began and
 ended, on which thread, and when ``cli.main`` returned; then the process's CPU seconds.
+With ``--jax-stages`` first, it also prints JAX's own log of each stage that took over 0.05 s
+(``Finished tracing``, ``jaxpr to MLIR module conversion`` and ``XLA compilation`` of each
+program, with their durations), read at DEBUG level from the ``jax`` logger.
 With an empty ``XDG_CACHE_HOME`` the run is cold. For a before/after, run it once per checkout
 (``PYTHONPATH=<checkout>``), interleaved: a whole cold run scatters by ±1 s on a shared
 machine, the span from the end of a compilation to ``main``'s return much less.
@@ -16,12 +20,33 @@ from __future__ import annotations
 
 import contextlib
 import io
+import logging
+import re
 import resource
 import sys
 import threading
 import time
 
 T0 = time.perf_counter()
+
+
+_STAGE = re.compile(
+    r"Finished (tracing|jaxpr to MLIR module conversion|XLA compilation) (?:of )?(\S+).* in ([0-9.e-]+) sec"
+)
+
+
+class _JaxStages(logging.Handler):
+    """JAX's DEBUG messages on each stage's duration, as timeline entries."""
+
+    def __init__(self, stamp):
+        super().__init__(logging.DEBUG)
+        self._stamp = stamp
+
+    def emit(self, record: logging.LogRecord) -> None:
+        match = _STAGE.search(record.getMessage())
+        if match and float(match.group(3)) > 0.05:
+            stage, program, seconds = match.groups()
+            self._stamp(f"jax: {stage} {program[:48]} took {float(seconds):.2f} s")
 
 
 def main(argv: list[str]) -> int:
@@ -31,6 +56,13 @@ def main(argv: list[str]) -> int:
 
     def stamp(message: str) -> None:
         log.append((time.perf_counter() - T0, threading.current_thread().name, message))
+
+    if argv[:1] == ["--jax-stages"]:
+        argv = argv[1:]
+        jax_logger = logging.getLogger("jax")
+        jax_logger.setLevel(logging.DEBUG)
+        jax_logger.propagate = False  # the stages only, not JAX's whole DEBUG log on stderr
+        jax_logger.addHandler(_JaxStages(stamp))
 
     def timed(name: str, fn, label=lambda *a: ""):
         def wrapper(*args, **kwargs):
