@@ -150,15 +150,9 @@ def _title(study: PaperStudy, what: str) -> str:
 
 
 def _panel_title(ax, text: str) -> None:
-    """A panel's title, at 9 pt, placed at the top of the axes (``y=1.0``).
-
-    Placed, not left to matplotlib: a title it places itself makes every draw measure
-    the panel's y tick labels first (``Axes._update_title_position``, to lift the title
-    above an offset text these panels do not have), which the axis draw then does again.
-    The PNG files are byte for byte the same either way (Earth and Moon, with and without
-    braking). The gain is small: the six figures drawn alternately each way in one
-    process (``python -m benchmarks.figure_titles``) took a median 0–12 % less CPU time
-    in four runs, within this machine's noise (benchmarks/RESULTS.md, "session 12")."""
+    """A panel's title at 9 pt, placed at the top of the axes: left to matplotlib, each draw
+    measures the y tick labels first to lift it above an offset text these panels lack.
+    The same PNG bytes; 0–12 % less CPU (benchmarks/RESULTS.md, "session 12")."""
     ax.set_title(text, fontsize=9, y=1.0)
 
 
