@@ -36,14 +36,7 @@ def main(argv=None) -> int:
     def auto(ax, text):
         ax.set_title(text, fontsize=9)
 
-    figures = (
-        plots.fig_stress,
-        plots.fig_deflection,
-        plots.fig_sinkage,
-        plots.fig_drawbar_pull,
-        plots.fig_torque,
-        plots.fig_efficiency,
-    )
+    figures = tuple(plots.MAKERS.values())
     plots.make_figures(study, out)  # warm-up
     cpu: dict[str, list[float]] = {"auto": [], "placed": []}
     try:

@@ -31,20 +31,7 @@ def main(argv=None) -> int:
 
     study = run_study()
     out = Path(tempfile.mkdtemp())
-    makers = dict(
-        zip(
-            plots.FIGURES,
-            (
-                plots.fig_stress,
-                plots.fig_deflection,
-                plots.fig_sinkage,
-                plots.fig_drawbar_pull,
-                plots.fig_torque,
-                plots.fig_efficiency,
-            ),
-            strict=True,
-        )
-    )
+    makers = plots.MAKERS
     plots.make_figures(study, out)  # matplotlib's first-use costs out of the way
     best = {name: float("inf") for name in makers}
     for _ in range(args.reps):

@@ -465,6 +465,9 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
 #: (0.17 s) here; 0.77–0.83 s against 0.87–0.91 s (``python -m benchmarks.paper_figures``;
 #: benchmarks/RESULTS.md, "session 11").
 SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
+_DRAWERS = (fig_stress, fig_deflection, fig_sinkage, fig_drawbar_pull, fig_torque, fig_efficiency)
+#: Each figure's file name (:data:`FIGURES`) → the function that draws it, ``(study, path)``.
+MAKERS = dict(zip(FIGURES, _DRAWERS, strict=True))
 
 
 @dataclass(frozen=True)
@@ -488,11 +491,7 @@ def make_figures(study: PaperStudy, out: Path, *, split: bool | None = False) ->
     from jaxwheel.apps._two_processes import run_in_two_processes
 
     out = Path(out)
-    makers = (fig_stress, fig_deflection, fig_sinkage, fig_drawbar_pull, fig_torque, fig_efficiency)
-    jobs = {
-        name: (lambda make=make, path=out / name: make(study, path))
-        for name, make in zip(FIGURES, makers, strict=True)
-    }
+    jobs = {name: (lambda make=make, path=out / name: make(study, path)) for name, make in MAKERS.items()}
     here = [job for name, job in jobs.items() if name not in SECOND_PROCESS]
     there = [jobs[name] for name in SECOND_PROCESS]
     two = run_in_two_processes(here, there, split=split)
