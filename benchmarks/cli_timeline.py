@@ -50,7 +50,9 @@ class _JaxStages(logging.Handler):
 
 
 def main(argv: list[str]) -> int:
-    from jaxwheel import _program_store, _vjp_pair, cli
+    from jaxwheel import cli
+    from jaxwheel.cli._runtime import program_store as _program_store
+    from jaxwheel.cli._runtime import vjp_pair as _vjp_pair
 
     log: list[tuple[float, str, str]] = []
 

@@ -4,7 +4,7 @@ The same model as :mod:`benchmarks.scipy_reference` (see its docstring for the
 equations), written the way a careful NumPy user would: every quantity an array over
 points, every contact section integrated with the same fixed Gauss–Legendre rule as
 jaxwheel (nodes of shape (N, Q), clustered by θ = b − (b − a)v² at the ends where
-σ ~ (distance)^n; jaxwheel's row table, ``jaxwheel._rows``: the front arc cut at θ_m and,
+σ ~ (distance)^n; jaxwheel's row table, ``jaxwheel._model.rows``: the front arc cut at θ_m and,
 under braking, the front arc, the flat and the rear arc cut at the zeros of the shear
 displacement j, with the same orders per row, and the flat's normal-stress moment as its
 closed form 0), and the same root finders (:mod:`benchmarks._np_root`), in the same

@@ -25,9 +25,9 @@ def main(argv=None) -> int:
     ap.add_argument("--reps", type=int, default=3)
     args = ap.parse_args(argv)
 
-    from jaxwheel.apps import _two_processes
     from jaxwheel.apps.paper import plots
     from jaxwheel.apps.paper.study import run_study
+    from jaxwheel.cli._runtime import two_processes as _two_processes
 
     study = run_study()
     out = Path(tempfile.mkdtemp())

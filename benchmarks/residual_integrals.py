@@ -2,8 +2,8 @@
 
     python -m benchmarks.residual_integrals [--points 10000] [--reps 5]
 
-The residual of the dynamic solve (F_z − W) is :func:`jaxwheel._forces.vertical_force`
-(:func:`jaxwheel._lateral.lateral_vertical_force` for the 3-D model), which computes
+The residual of the dynamic solve (F_z − W) is :func:`jaxwheel._model.forces.vertical_force`
+(:func:`jaxwheel._model.lateral.lateral_vertical_force` for the 3-D model), which computes
 only the arcs' ∫(τ sinθ + σ cosθ) and σ_t (``normal_only``). Before session 7 it was
 ``section_forces(...).Fz`` (``lateral_forces(...).sections.Fz``), every integral of
 every section, the flat's shear and the lateral integrals included, of which F_z uses
@@ -25,7 +25,10 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 import jaxwheel as jw  # noqa: E402
-from jaxwheel import _compile, _dynamic, _forces, _lateral  # noqa: E402
+from jaxwheel import _compile  # noqa: E402
+from jaxwheel._model import dynamic as _dynamic  # noqa: E402
+from jaxwheel._model import forces as _forces  # noqa: E402
+from jaxwheel._model import lateral as _lateral  # noqa: E402
 
 from . import cases  # noqa: E402
 from ._harness import block, interleaved  # noqa: E402

@@ -4,7 +4,7 @@
 
 A Python loop counts its iterations for as long as a task takes, first alone and then
 with the task on a second thread. The task is either the write of the optimiser's kind
-of program to a program store (``jaxwheel._program_store._store``: serialising the executable
+of program to a program store (``jaxwheel.cli._runtime.program_store._store``: serialising the executable
 and writing the file) or XLA's compilation of the same program. A task that releases
 the GIL leaves the loop its full speed; one that holds it slows the loop. This decides
 where a write can run beside the command (docs/model.md, "Speed of one evaluation",
@@ -46,7 +46,7 @@ def _loop_rate(task=None) -> tuple[float, float]:
 
 def main() -> int:
     import jaxwheel as jw
-    from jaxwheel import _program_store
+    from jaxwheel.cli._runtime import program_store as _program_store
 
     f, x = optimiser_gradient_program()
     lowered = jw.jit(f, profile="latency").lower(x)

@@ -10,7 +10,7 @@ Both kinds in one process (the choice is a static option, so each is its own pro
   call (trace + compile + run) and the best warm run, interleaved. The compile time is
   first − warm; the one-shot break-even batch, where the polynomials' shorter run time
   has paid for their longer compilation, is Δcompile / Δ(run time per point). It sets
-  :data:`jaxwheel._options.POLYNOMIAL_TRIG_POINTS` (docs/model.md, "Speed of one evaluation").
+  :data:`jaxwheel._params.options.POLYNOMIAL_TRIG_POINTS` (docs/model.md, "Speed of one evaluation").
 """
 
 from __future__ import annotations

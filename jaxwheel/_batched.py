@@ -24,8 +24,9 @@ import numpy as np
 from jax.typing import ArrayLike
 
 from ._compile import jit
-from ._dynamic import Performance, solve_dynamic
-from ._inputs import (
+from ._model.dynamic import Performance, solve_dynamic
+from ._model.static import StaticState, solve_static
+from ._params.inputs import (
     SLIP_ANGLE_RANGE,
     cast_tree,
     check_numeric,
@@ -33,12 +34,11 @@ from ._inputs import (
     prepare_inputs,
     validate_inputs,
 )
-from ._load import Load
-from ._options import DEFAULT_OPTIONS, POLYNOMIAL_TRIG_POINTS, ModelOptions
-from ._soil import Soil
-from ._static import StaticState, solve_static
-from ._validate import check_range, is_concrete
-from ._wheel import Wheel
+from ._params.load import Load
+from ._params.options import DEFAULT_OPTIONS, POLYNOMIAL_TRIG_POINTS, ModelOptions
+from ._params.ranges import check_range, is_concrete
+from ._params.soil import Soil
+from ._params.wheel import Wheel
 
 
 def _flatten_batch(tree):

@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import functools
 import os
+from collections.abc import Callable
+from typing import Any
 
 import jax
 
@@ -105,3 +107,20 @@ def jit(fun=None, *, profile: str = "throughput", **kwargs):
     if fun is None:
         return lambda f: _LazyJit(f, kwargs, profile)
     return _LazyJit(fun, kwargs, profile)
+
+
+#: ``runner(fn, args, static, static_key)``: computes ``fn(*args, **static)`` for a
+#: jitted ``fn``. The searches, the stress profile and the paper study take one as
+#: ``runner=`` (as diffrax takes ``adjoint=``), so that a process owner can decide how a
+#: program is compiled or loaded (the CLI keeps compiled executables between runs);
+#: every runner must return what :func:`direct_call` returns. ``static_key`` is a text
+#: that identifies ``static`` across processes (None: it cannot be keyed).
+Runner = Callable[[Callable[..., Any], tuple, dict, "str | None"], Any]
+
+
+def direct_call(
+    fn: Callable[..., Any], args: tuple, static: dict | None = None, static_key: str | None = None
+):
+    """The default :data:`Runner`: ``fn(*args, **static)``, compiled by ``jax.jit`` as usual."""
+    del static_key  # a plain call needs no name across processes
+    return fn(*args, **(static or {}))

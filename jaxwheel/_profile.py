@@ -2,7 +2,7 @@
 
 The profile is read off a :func:`jaxwheel.performance` result: its entry angle θ_f and
 static state fix the contact geometry (eqs 6–8), and the stress functions of
-:mod:`jaxwheel._stress` give σ and τ on each contact section exactly as the force
+:mod:`jaxwheel._model.stress` give σ and τ on each contact section exactly as the force
 integrals use them (Table 1 read as one field, docs/model.md):
 
     rear arc   θ_r ≤ θ < −θ_t : σ_r, j from eq 11   (only when θ_r < −θ_t)
@@ -11,8 +11,8 @@ integrals use them (Table 1 read as one field, docs/model.md):
                θ_m ≤ θ ≤ θ_f  : σ_f, j from eq 11
 
 Nothing here is a second implementation of the physics: the section limits and the
-stress law of each section come from :func:`jaxwheel._stress.contact_sections` and
-:func:`jaxwheel._stress.section_stress`, exactly as the force integrals use them. The
+stress law of each section come from :func:`jaxwheel._model.stress.contact_sections` and
+:func:`jaxwheel._model.stress.section_stress`, exactly as the force integrals use them. The
 helper runs eagerly on concrete values (it samples each section that has non-zero
 length), so it is meant for plotting and inspection, not for use inside ``jax.jit``.
 """
@@ -26,13 +26,9 @@ import numpy as np
 from jax.typing import ArrayLike
 
 from ._batched import performance
-from ._compile import jit
-from ._dynamic import Performance
-from ._load import Load
-from ._options import DEFAULT_OPTIONS, ModelOptions
-from ._program_store import cached_call
-from ._soil import Soil
-from ._stress import (
+from ._compile import Runner, direct_call, jit
+from ._model.dynamic import Performance
+from ._model.stress import (
     SECTION_NAMES,
     SECTION_ORDER,
     contact_geometry,
@@ -40,8 +36,11 @@ from ._stress import (
     section_stress,
     shear_stress,
 )
-from ._trig import follows_options
-from ._wheel import Wheel
+from ._numerics.trig import follows_options
+from ._params.load import Load
+from ._params.options import DEFAULT_OPTIONS, ModelOptions
+from ._params.soil import Soil
+from ._params.wheel import Wheel
 
 
 @dataclasses.dataclass(frozen=True)
@@ -140,6 +139,7 @@ def stress_profile(
     n_points: int = 240,
     *,
     result: Performance | None = None,
+    runner: Runner = direct_call,
 ) -> StressProfile:
     """σ(θ), τ(θ) and j(θ) along the contact patch at one slip, with the section limits.
 
@@ -153,6 +153,7 @@ def stress_profile(
             their angular length (at least 2 per section that exists).
         result: a :func:`jaxwheel.performance` (or one lane of :func:`jaxwheel.sweep`)
             result for exactly this case and slip; computed here when omitted.
+        runner: how the two programs are run (:data:`jaxwheel.Runner`).
 
     Returns:
         A :class:`StressProfile`. If the case has no static or dynamic equilibrium the
@@ -173,9 +174,7 @@ def stress_profile(
     if abs(slip_value - _scalar(slip)) > 8 * eps:
         raise ValueError(f"stress_profile: result is for slip {slip_value}, not for slip = {_scalar(slip)}")
     lane = (jnp.asarray(result.z_flat), soil, wheel, result.static, jnp.asarray(result.slip))
-    # Both programs through the CLI's program store (a plain call elsewhere): a warm
-    # ``jaxwheel paper`` loads them instead of tracing and lowering them again.
-    g, limits = cached_call(_geometry, lane, {}, "")
+    g, limits = runner(_geometry, lane, {}, "")
     theta_r, theta_t = _scalar(g.theta_r), _scalar(g.theta_t)
     theta_m, theta_f = _scalar(g.theta_m), _scalar(g.theta_f)
     has_rear = bool(theta_r < -theta_t)
@@ -190,7 +189,7 @@ def stress_profile(
     pieces = [p for p in pieces if p[2] > p[1]]
     theta_np, code_np = _sample(pieces, n_points)
     samples = (jnp.asarray(theta_np, jnp.result_type(wheel.D)), jnp.asarray(code_np))
-    sigma, tau, j = cached_call(_profile_values, samples + lane, dict(options=options), repr(options))
+    sigma, tau, j = runner(_profile_values, samples + lane, dict(options=options), repr(options))
     return StressProfile(
         theta=theta_np,
         sigma=np.asarray(sigma),

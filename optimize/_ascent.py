@@ -23,7 +23,6 @@ import numpy as np
 import optax
 
 import jaxwheel as jw
-from jaxwheel import cached_call
 
 from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress
 from ._step import default_optimizer
@@ -78,11 +77,11 @@ def ascent(
     # The default step rule is one object per process; another transformation has no
     # name that holds across processes, so its programs are compiled as usual.
     static_key = "default optimizer" if optimizer is default_optimizer() else None
-    state = cached_call(_init_state, (v,), static, static_key)
+    state = batcher.runner(_init_state, (v,), static, static_key)
     hist: dict[str, list] = {"u": [], "value": [], "ok": [], "grad_u": [], "ev": []}
     for it in range(max_iter):
         _merit, grad, ev, ok = batcher.merit_and_gradient(v, u_ref, sc, w)
-        v_new, state = cached_call(_projected_update, (grad, state, v, v_lo, v_hi), static, static_key)
+        v_new, state = batcher.runner(_projected_update, (grad, state, v, v_lo, v_hi), static, static_key)
         v_new = np.asarray(v_new)
         hist["u"].append((u_ref + sc * v)[:, idx])
         hist["value"].append(np.asarray(ev.value))

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 import optax
 
-from jaxwheel import Load, ModelOptions, Soil, Wheel
+from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
 from ._ascent import ascent
 from ._constraints import CONSTRAINTS, margins, violated
@@ -75,6 +75,7 @@ def optimal_design(
     active_tol: float = 1e-3,
     optimizer: optax.GradientTransformation | None = None,
     callback: Progress | None = None,
+    runner: Runner = direct_call,
 ) -> OptimumResult:
     """Maximise ``objective`` jointly over several wheel fields within a box.
 
@@ -99,6 +100,8 @@ def optimal_design(
         optimizer: the optax transformation of the ascent, on v = (u − start)/(box/8)
             per field; default :func:`optimize._step.default_optimizer`.
         callback: progress callback, as in :func:`optimize.optimal_pressure`.
+        runner: how the search's compiled programs are run (:data:`jaxwheel.Runner`;
+            default :func:`jaxwheel.direct_call`).
     """
     box = _box(bounds)
     fields = tuple(box)
@@ -106,7 +109,7 @@ def optimal_design(
         if not isinstance(v, int) or not low <= v <= 100000:
             raise ValueError(f"optimal_design: {name} = {v!r} is outside the valid range [{low}, 100000]")
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(n_starts, objective, soil, wheel, load, fields, options, dtype)
+    batch = Batcher(n_starts, objective, soil, wheel, load, fields, options, dtype, runner)
     lo = np.log([box[f][0] for f in fields])
     hi = np.log([box[f][1] for f in fields])
     u_s = lo + (hi - lo) * np.random.default_rng(seed).random((n_samples, len(fields)))

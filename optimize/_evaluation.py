@@ -3,16 +3,11 @@
 Every search works on all of :data:`FIELDS` as logarithms u (a field held fixed has a
 degenerate box), so the 1-D pressure search and the joint search share one compilation
 per objective type, options, dtype and lane count. Every stage (the scan, the boundary
-bisection, the ascent) runs the same program pair, :func:`_merit_forward` and
-:func:`_merit_backward`: the value and exact gradient of the merit with the objective's
-data, at one row of u per lane. Where the CLI keeps its compiled programs (a process
-that runs one search: compilation is the cost) the two halves are compiled side by side
-on two cores (:func:`jaxwheel.compiled_vjp_pair`): one value-and-gradient program took
-8.7–10.2 s from tracing to a compiled program, the pair 5.9–7.1 s (benchmarks/RESULTS.md,
-"session 9"). Elsewhere they run as one jitted program, :func:`_merit_and_gradient`,
-whose calls dispatch in C++: a search in a warm process took 0.23–0.39 s with it and
-0.42–0.57 s with the pair. A stage that needs no gradient still computes it: it shares
-the stages' one compilation, and a lane costs milliseconds.
+bisection, the ascent) runs the same program, :func:`_merit_and_gradient`: the value and
+exact gradient of the merit with the objective's data, at one row of u per lane, run
+through the search's ``runner`` (:data:`jaxwheel.Runner`; the CLI's keeps the compiled
+program between runs). A stage that needs no gradient still computes it: it shares the
+stages' one compilation, and a lane costs milliseconds.
 
 Model evaluations are counted honestly: every lane computed counts, padding included,
 and a lane is a value and a gradient, counted as two evaluations (the reverse pass
@@ -32,16 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import jaxwheel as jw
-from jaxwheel import (
-    ModelOptions,
-    VjpStructure,
-    Wheel,
-    cast_tree,
-    common_dtype,
-    compiled_vjp_pair,
-    program_store_enabled,
-    validate_inputs,
-)
+from jaxwheel import ModelOptions, Runner, Wheel, cast_tree, common_dtype, direct_call, validate_inputs
 
 from ._constraints import admissible, penalty
 from ._objectives import ObjectiveEval
@@ -74,13 +60,15 @@ def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
     return -merit, (ev, admissible(ev))
 
 
-def _merit_forward(v, u_ref, scale, problem, weight, *, structure, options):
-    """Per lane (rows of v): −(merit η − weight·penalty) at u = u_ref + scale·v, the
-    objective's data, admissibility, and the VJP's residuals (flat; their structure in
-    ``structure``): the forward half of the value-and-gradient program
-    (:func:`jaxwheel.compiled_vjp_pair`). ``problem`` = (objective, soil, wheel, load).
+@jw.jit(static_argnames=("options",), profile="latency")
+def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
+    """Per lane (rows of v): the merit (η − weight·penalty) at u = u_ref + scale·v, its
+    exact gradient d(−merit)/dv, the objective's data and admissibility: (merit,
+    gradient, evaluation, admissible). ``problem`` = (objective, soil, wheel, load).
     Compiled once per objective type, options, dtype and lane count; "latency" profile
-    (few lanes, a few dozen calls: compilation is the cost)."""
+    (few lanes, a few dozen calls: compilation is the cost). A non-finite gradient (a
+    lane outside every equilibrium) is returned as 0, so that an ascent iterate holds
+    still there instead of turning into NaN."""
     TRACE_COUNTS["merit_and_gradient"] += 1
     objective, soil, wheel, load = problem
 
@@ -91,36 +79,8 @@ def _merit_forward(v, u_ref, scale, problem, weight, *, structure, options):
         return jax.vmap(f)(v, u_ref, scale)
 
     neg, vjp, (ev, ok) = jax.vjp(lanes, v, has_aux=True)
-    residuals, structure.treedef = jax.tree_util.tree_flatten(vjp)
-    return neg, ev, ok, residuals
-
-
-def _merit_backward(residuals, cotangent, *, structure, options):
-    """d(−merit)/dv per lane: the VJP of :func:`_merit_forward`, rebuilt from its residuals,
-    applied to ``cotangent`` (ones: the lanes are independent). A non-finite gradient (a
-    lane outside every equilibrium) is returned as 0, so that an ascent iterate holds
-    still there instead of turning into NaN."""
-    del options  # the forward's; the residuals carry everything the VJP needs
-    (grad,) = jax.tree_util.tree_unflatten(structure.treedef, residuals)(cotangent)
-    return jnp.where(jnp.isfinite(grad), grad, 0.0)
-
-
-_merit_forward.profile = _merit_backward.profile = "latency"
-
-
-@jw.jit(static_argnames=("options",), profile="latency")
-def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
-    """:func:`_merit_forward` and :func:`_merit_backward` as one program: (merit,
-    gradient, evaluation, admissible) per lane. Used where no program store is on (the
-    library in a process of its own): a jitted call dispatches in C++, which matters
-    when one process runs many searches, and the pair's side-by-side compilation pays
-    only where compilation is the whole cost (the CLI)."""
-    structure = VjpStructure()
-    neg, ev, ok, residuals = _merit_forward(
-        v, u_ref, scale, problem, weight, structure=structure, options=options
-    )
-    grad = _merit_backward(residuals, jnp.ones_like(neg), structure=structure, options=options)
-    return -neg, grad, ev, ok
+    (grad,) = vjp(jnp.ones_like(neg))  # the lanes are independent: one VJP gives every row
+    return -neg, jnp.where(jnp.isfinite(grad), grad, 0.0), ev, ok
 
 
 def prepare(soil, wheel, load, objective, options, torque):
@@ -165,8 +125,11 @@ class Batcher:
     """Runs :func:`_merit_and_gradient` on ``lanes`` rows at a time (one compilation),
     counting the lanes computed."""
 
-    def __init__(self, lanes, objective, soil, wheel, load, fields, options, dtype):
+    def __init__(
+        self, lanes, objective, soil, wheel, load, fields, options, dtype, runner: Runner = direct_call
+    ):
         self.lanes = lanes
+        self.runner = runner
         self.args = (objective, soil, wheel, load)
         self.fields = fields
         self.index = [FIELDS.index(f) for f in fields]
@@ -190,22 +153,13 @@ class Batcher:
 
     def merit_and_gradient(self, v, u_ref, scale, weight):
         """The merit and its gradient on ``lanes`` rows (arrays of the batch dtype):
-        (merit, gradient, evaluation, admissible). With the CLI's program store on, the
-        program pair :func:`_merit_forward`, :func:`_merit_backward`, compiled side by
-        side and stored; otherwise the one program :func:`_merit_and_gradient`."""
+        (merit, gradient, evaluation, admissible), by :func:`_merit_and_gradient` through
+        the batch's runner."""
         if np.shape(v)[0] != self.lanes:  # one lane count, one compiled program
             raise ValueError(f"Batcher: {np.shape(v)[0]} rows given, the program runs {self.lanes} lanes")
         self.lanes_computed += self.lanes
         args = (v, u_ref, scale, self.args, weight)
-        if not program_store_enabled():
-            return _merit_and_gradient(*args, options=self.options)
-        forward, backward = compiled_vjp_pair(
-            _merit_forward, _merit_backward, args, dict(options=self.options), repr(self.options)
-        )
-        neg, ev, ok, residuals = forward(*args)
-        neg = np.asarray(neg)  # on the host: no eager program for the sign or the ones
-        grad = backward(residuals, np.ones(neg.shape, neg.dtype))
-        return -neg, grad, ev, ok
+        return self.runner(_merit_and_gradient, args, dict(options=self.options), repr(self.options))
 
     def __call__(self, u: np.ndarray) -> tuple[ObjectiveEval, np.ndarray]:
         """The objective's data and admissibility at each row of the optimised fields."""

@@ -51,7 +51,7 @@ import numpy as np
 import optax
 
 import jaxwheel as jw
-from jaxwheel import Load, ModelOptions, Soil, Wheel
+from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
 from ._ascent import ascent
 from ._constraints import CONSTRAINTS, satisfied, violated
@@ -192,6 +192,7 @@ def optimal_pressure(
     tol: float = 1e-5,
     optimizer: optax.GradientTransformation | None = None,
     callback: Progress | None = None,
+    runner: Runner = direct_call,
 ) -> OptimumResult:
     """The wheel pressure P_w ∈ ``bounds`` [Pa] that maximises ``objective``.
 
@@ -215,6 +216,8 @@ def optimal_pressure(
             each call to reuse the compiled optax step.
         callback: ``callback(stage, done, total, best)`` for progress lines
             (stages ``"scan"``, ``"boundaries"``, ``"ascent"``).
+        runner: how the search's compiled programs are run (:data:`jaxwheel.Runner`;
+            default :func:`jaxwheel.direct_call`).
 
     Returns:
         An :class:`OptimumResult`; ``result.P_w_opt`` is None when no admissible design
@@ -230,7 +233,7 @@ def optimal_pressure(
     p_lo, p_hi = check_bounds("P_w", *bounds)
     _check_counts(n_scan=(n_scan, 4), n_starts=(n_starts, 1), boundary_steps=(boundary_steps, 1))
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype)
+    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype, runner)
 
     u_scan = np.linspace(math.log(p_lo), math.log(p_hi), n_scan)
     ev_scan, scan = _scan(batch, u_scan, callback)
@@ -282,16 +285,17 @@ def objective_curve(
     options: ModelOptions = DEFAULT_OPTIONS,
     torque: str | None = None,
     lanes: int = 2,
+    runner: Runner = direct_call,
 ) -> dict[str, np.ndarray]:
     """The objective and the constraint flags at each pressure [Pa] (for plots, checks).
 
     Returns arrays ``P_w``, ``objective``, ``admissible``, ``rigid`` and one boolean
     array per constraint name (True: holds). ``lanes`` pressures are evaluated at a time
     by the searches' objective program; the default, 2, is :func:`optimal_pressure`'s
-    default ``n_starts``, so that the two share one compilation.
+    default ``n_starts``, so that the two share one compilation; ``runner`` as there.
     """
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(lanes, objective, soil, wheel, load, ("P_w",), options, dtype)
+    batch = Batcher(lanes, objective, soil, wheel, load, ("P_w",), options, dtype, runner)
     p = np.asarray(pressures, float)
     if p.ndim != 1 or not np.all(p > 0):
         raise ValueError("objective_curve: pressures must be a 1-D vector of positive values [Pa]")

@@ -1,18 +1,22 @@
-"""The CLI's persistent compilation cache (jaxwheel/_cache.py) and its program store
-(_program_store.py, _vjp_pair.py, _beside_xla.py): where it goes, how to turn it off,
-and that the library import leaves JAX's settings alone."""
+"""The CLI's cache root and program store (jaxwheel/cli/_runtime/cache.py,
+program_store.py): where it goes, how to turn it off, what it loads (only private files
+of this user's), when a stored program is invalidated, and that the library import
+leaves JAX's settings alone."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import jax
 import numpy as np
 import pytest
 
-from jaxwheel import _beside_xla, _cache, _program_store
+from jaxwheel.cli._runtime import cache as _cache
+from jaxwheel.cli._runtime import program_store as _program_store
 
 KEYS = (
     "jax_compilation_cache_dir",
@@ -78,9 +82,9 @@ def test_import_sets_no_cache_and_no_x64():
 PROGRAM_SCRIPT = """
 import functools, sys
 import jax, numpy as np
-from jaxwheel import _cache, _program_store
+from jaxwheel.cli._runtime import cache as _cache, program_store as _program_store
 
-assert _cache.enable_compilation_cache() is not None
+root = _cache.enable_compilation_cache()
 jax.config.update("jax_enable_x64", True)
 TRACES = [0]
 
@@ -101,66 +105,148 @@ traced = TRACES[0]
 want = f(x, y, k=3)
 same = all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want)))
 _program_store.wait_for_stores()  # the store writes on a thread of its own
-stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))
+folder = _cache.cache_directory()
+stored = len(list((folder / "programs").glob("*.pickle")))
 # JAX's own cache keeps no second copy of the stored program (named jit_f_<key>; the
 # plain call above is jit_f).
-copies = len(list(_cache.cache_directory().glob("jit_f_*")))
-print(traced, same, stored, copies)
+copies = len(list(folder.glob("jit_f_*")))
+print(root is not None, _program_store.store_enabled(), traced, same, stored, copies)
 """
+
+
+def _script_runner(tmp_path, name, text):
+    script = tmp_path / f"{name}.py"
+    script.write_text(text)
+    env = {k: v for k, v in os.environ.items() if k != _cache.NO_CACHE_ENV}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    env["PYTHONPATH"] = str(Path(__file__).parents[1])
+
+    def run(*args, **extra):
+        # No time limit: a loaded machine slows a compile, it must not fail the test.
+        out = subprocess.run([sys.executable, str(script), *args], env=env | extra, capture_output=True,
+                             text=True, cwd=str(tmp_path))  # fmt: skip
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.split()
+
+    return run
 
 
 def test_cached_call_keeps_the_compiled_program_between_processes(tmp_path):
     """A second process runs the stored executable without tracing, with the same values
-    as a plain call; JAX's persistent cache holds no copy of it; without the cache
-    (JAXWHEEL_NO_CACHE) the call is a plain one."""
-    script = tmp_path / "program.py"
-    script.write_text(PROGRAM_SCRIPT)
-    env = {k: v for k, v in __import__("os").environ.items() if k != _cache.NO_CACHE_ENV}
-    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
-    env["PYTHONPATH"] = str(Path(__file__).parents[1])
-
-    def run(**extra):
-        out = subprocess.run([sys.executable, str(script)], env=env | extra, capture_output=True,
-                             text=True, timeout=300, cwd=str(tmp_path))  # fmt: skip
-        assert out.returncode == 0, out.stderr[-2000:]
-        return out.stdout.split()
-
-    assert run() == ["1", "True", "1", "0"]  # traced and compiled once, stored
-    assert run() == ["0", "True", "1", "0"]  # loaded: not traced
-    # A stored program lost (deleted, or a run killed before it was written): the next
-    # run compiles it afresh and stores it again, so the one after loads it.
+    as a plain call; JAX's persistent cache holds no copy of it; a lost program is
+    compiled and stored again; without the cache (JAXWHEEL_NO_CACHE) ``cached_call`` is
+    a plain call that stores nothing."""
+    run = _script_runner(tmp_path, "program", PROGRAM_SCRIPT)
+    assert run() == ["True", "True", "1", "True", "1", "0"]  # traced and compiled once, stored
+    assert run() == ["True", "True", "0", "True", "1", "0"]  # loaded: not traced
     for f in (tmp_path / "cache" / "jaxwheel" / "programs").glob("*.pickle"):
         f.unlink()
-    assert run() == ["1", "True", "1", "0"]
-    assert run() == ["0", "True", "1", "0"]
-    with pytest.raises(AssertionError):  # JAXWHEEL_NO_CACHE: enable returns None
-        run(**{_cache.NO_CACHE_ENV: "1"})
+    assert run() == ["True", "True", "1", "True", "1", "0"]
+    assert run() == ["True", "True", "0", "True", "1", "0"]
+    # Cache off: enable returns None, the store is off, the call traces and stores nothing
+    # new (the one program stored above stays).
+    assert run(**{_cache.NO_CACHE_ENV: "1"}) == ["False", "False", "1", "True", "1", "0"]
 
 
-def test_beside_xla_runs_its_task_once_on_a_thread_or_at_join():
-    """``run_beside_xla``: a task starts on its own thread at the next compilation or load
-    (``_start_waiting_tasks``) and ``join`` waits for it; with none, ``join`` runs it in
-    the caller's thread. Either way it runs exactly once."""
-    import threading
+@pytest.fixture
+def stored_program(tmp_path, monkeypatch):
+    """A compiled program written by the store as key ``k…`` into a private folder."""
+    import jax.numpy as jnp
 
-    ran: list[str] = []
+    folder = tmp_path / "programs"
+    assert _cache.private_directory(folder)
+    compiled = jax.jit(lambda v: jnp.cos(v) + 1.0).lower(np.ones(3)).compile()
+    key = "k" * 64
+    monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [folder])
+    _program_store._store(key, compiled, folder)
+    return folder, key, compiled
 
-    def task():
-        ran.append(threading.current_thread().name)
 
-    started = _beside_xla.run_beside_xla(task)
-    _beside_xla._start_waiting_tasks()  # what a compilation or a load does first
-    started.join()
-    started.join()
-    assert ran == ["jaxwheel-beside-xla"]
+def test_a_private_stored_program_loads(stored_program):
+    folder, key, compiled = stored_program
+    path = folder / f"{key}.pickle"
+    assert os.stat(path).st_mode & 0o777 == 0o600
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        loaded = _program_store._load(key)
+    np.testing.assert_array_equal(loaded(np.ones(3)), compiled(np.ones(3)))
 
-    ran.clear()
-    inline = _beside_xla.run_beside_xla(task)
-    inline.join()  # no compilation came: it runs here
-    _beside_xla._start_waiting_tasks()  # and does not run again later
-    inline.join()
-    assert ran == [threading.current_thread().name]
-    assert not _beside_xla._WAITING
+
+def test_a_group_writable_program_is_not_loaded(stored_program):
+    folder, key, _ = stored_program
+    os.chmod(folder / f"{key}.pickle", 0o660)
+    with pytest.warns(_cache.CacheWarning, match="writable by group or others"):
+        assert _program_store._load(key) is None
+
+
+def test_a_symlinked_program_is_not_loaded(stored_program):
+    folder, key, _ = stored_program
+    target = folder.parent / "elsewhere.pickle"
+    (folder / f"{key}.pickle").rename(target)  # a private file, reached through a link
+    (folder / f"{key}.pickle").symlink_to(target)
+    with pytest.warns(_cache.CacheWarning, match="symlink"):
+        assert _program_store._load(key) is None
+
+
+def test_a_shared_cache_root_is_not_used(tmp_path, monkeypatch, restore_jax_config):
+    """A root writable by group or others, or a symlink, turns both caches off with a
+    warning; a new root is created with mode 0700."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv(_cache.NO_CACHE_ENV, raising=False)
+    root = _cache.enable_compilation_cache()
+    assert root is not None and os.stat(root).st_mode & 0o777 == 0o700
+    os.chmod(root, 0o777)
+    with pytest.warns(_cache.CacheWarning, match="not a private directory"):
+        assert _cache.enable_compilation_cache() is None
+    assert not _program_store.store_enabled()
+    os.chmod(root, 0o700)
+    root.rename(tmp_path / "real")
+    root.symlink_to(tmp_path / "real")
+    with pytest.warns(_cache.CacheWarning, match="not a private directory"):
+        assert _cache.enable_compilation_cache() is None
+
+
+def test_program_key_changes_with_source_versions_flags_and_arguments(monkeypatch):
+    """The key of a stored program changes whenever what decides the trace changes: the
+    source of the packages, the library versions and JAX's flags, the compile options,
+    the static key, and the shapes or dtypes of the arguments."""
+    f = jax.jit(lambda x: x + 1.0)
+    leaves, tree = jax.tree_util.tree_flatten((np.ones(3),))
+    base = _program_store.program_key(f, "s", leaves, tree)
+    assert _program_store.program_key(f, "s", leaves, tree) == base  # deterministic
+    assert _program_store.program_key(f, "t", leaves, tree) != base
+    leaves32, _ = jax.tree_util.tree_flatten((np.ones(3, np.float32),))
+    assert _program_store.program_key(f, "s", leaves32, tree) != base
+    leaves4, _ = jax.tree_util.tree_flatten((np.ones(4),))
+    assert _program_store.program_key(f, "s", leaves4, tree) != base
+    monkeypatch.setenv("JAXWHEEL_XLA_DEFAULTS", "1")
+    assert _program_store.program_key(f, "s", leaves, tree) != base
+    monkeypatch.delenv("JAXWHEEL_XLA_DEFAULTS")
+    real_versions = _program_store._versions
+    monkeypatch.setattr(_program_store, "_versions", lambda: real_versions() + "; jax 0.0.1")
+    assert _program_store.program_key(f, "s", leaves, tree) != base
+    monkeypatch.setattr(_program_store, "_versions", real_versions)
+    monkeypatch.setattr(_program_store, "_source_fingerprint", lambda folders: "edited")
+    assert _program_store.program_key(f, "s", leaves, tree) != base
+
+
+def test_source_fingerprint_follows_an_edit(tmp_path):
+    (tmp_path / "a.py").write_text("x = 1\n")
+    first = _program_store._source_fingerprint((str(tmp_path),))
+    _program_store._FINGERPRINT.clear()
+    (tmp_path / "a.py").write_text("x = 2\n")
+    assert _program_store._source_fingerprint((str(tmp_path),)) != first
+    _program_store._FINGERPRINT.clear()
+
+
+def test_the_oldest_programs_go_beyond_max_programs(tmp_path, monkeypatch):
+    monkeypatch.setattr(_program_store, "MAX_PROGRAMS", 3)
+    for i in range(5):
+        f = tmp_path / f"{i}.pickle"
+        f.write_bytes(b"x")
+        os.utime(f, ns=(10**9 * (i + 1), 10**9 * (i + 1)))
+    _program_store._prune(tmp_path)
+    assert sorted(f.name for f in tmp_path.glob("*.pickle")) == ["2.pickle", "3.pickle", "4.pickle"]
 
 
 def test_a_program_is_written_on_a_thread_and_waited_for(tmp_path, monkeypatch):
@@ -187,84 +273,18 @@ def test_a_program_is_written_on_a_thread_and_waited_for(tmp_path, monkeypatch):
     np.testing.assert_array_equal(loaded(np.ones(3)), compiled(np.ones(3)))
 
 
-PAIR_SCRIPT = """
-import sys
-import jax, jax.numpy as jnp, numpy as np
-from jaxwheel import _cache, _program_store, _vjp_pair
-
-if sys.argv[1] == "store":
-    assert _cache.enable_compilation_cache() is not None
-jax.config.update("jax_enable_x64", True)
-TRACES = [0]
-
-
-def forward(x, y, *, structure, k):
-    TRACES[0] += 1
-    value, vjp = jax.vjp(lambda x: (jnp.sin(x) * y) ** k, x)
-    residuals, structure.treedef = jax.tree_util.tree_flatten(vjp)
-    return value, jnp.sum(x), residuals
-
-
-def backward(residuals, cotangent, *, structure, k):
-    (grad,) = jax.tree_util.tree_unflatten(structure.treedef, residuals)(cotangent)
-    return grad
-
-
-def f(x, y, k):
-    return jnp.sum((jnp.sin(x) * y) ** k)
-
-
-out = []
-for y in (0.3, 0.7):  # the same shapes: one pair of programs
-    x, y = np.linspace(0.1, 1.0, 5), np.float64(y)
-    fwd, bwd = _vjp_pair.compiled_vjp_pair(forward, backward, (x, y), dict(k=3), "k=3")
-    value, total, residuals = fwd(x, y)
-    grad = bwd(residuals, np.ones_like(value))
-    want_value, want_grad = jax.value_and_grad(f)(x, y, 3)
-    out.append(bool(np.isclose(np.sum(value), want_value, rtol=1e-14, atol=0)))
-    out.append(bool(np.allclose(grad, want_grad, rtol=1e-14, atol=0)))
-_program_store.wait_for_stores()  # the store writes on threads of their own
-stored = len(list((_cache.cache_directory() / "programs").glob("*.pickle")))  # none without the store
-print(TRACES[0], all(out), stored)
-"""
-
-
-@pytest.mark.parametrize("mode", ["store", "plain"])
-def test_compiled_vjp_pair_gives_value_and_gradient_and_keeps_both_programs(tmp_path, mode):
-    """``compiled_vjp_pair``: the forward program's value and the backward program's
-    gradient equal ``jax.value_and_grad`` (1e-14); a second call with other values of the
-    same shapes traces nothing; with the CLI's cache on, both programs are stored and a
-    second process loads them without tracing."""
-    script = tmp_path / "pair.py"
-    script.write_text(PAIR_SCRIPT)
-    env = {k: v for k, v in __import__("os").environ.items() if k != _cache.NO_CACHE_ENV}
-    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
-    env["PYTHONPATH"] = str(Path(__file__).parents[1])
-
-    def run():
-        out = subprocess.run([sys.executable, str(script), mode], env=env, capture_output=True,
-                             text=True, timeout=300, cwd=str(tmp_path))  # fmt: skip
-        assert out.returncode == 0, out.stderr[-2000:]
-        return out.stdout.split()
-
-    if mode == "store":
-        assert run() == ["1", "True", "2"]  # traced once for both calls; two programs stored
-        assert run() == ["0", "True", "2"]  # loaded: nothing traced
-    else:
-        assert run() == ["1", "True", "0"]
-
-
 PROFILE_SCRIPT = """
 import sys
 import jax, numpy as np
 import jaxwheel as jw
-from jaxwheel import _cache, _program_store
+from jaxwheel.cli._runtime import cache as _cache, program_store as _program_store
 
 if sys.argv[1] == "store":
     assert _cache.enable_compilation_cache() is not None
 jax.config.update("jax_enable_x64", True)
 soil, wheels, load = jw.paper_case()
-prof = jw.stress_profile(soil, wheels[2], load, 0.3)
+runner = _program_store.cached_call if sys.argv[1] == "store" else jw.direct_call
+prof = jw.stress_profile(soil, wheels[2], load, 0.3, runner=runner)
 np.save(sys.argv[2], np.concatenate([prof.theta, prof.sigma, prof.tau, prof.j,
         [prof.theta_r, prof.theta_t, prof.theta_m, prof.theta_f]]))
 _program_store.wait_for_stores()
@@ -273,7 +293,7 @@ print(len(list((_cache.cache_directory() / "programs").glob("*.pickle"))))
 
 
 def test_stress_profile_through_the_program_store_gives_the_plain_values(tmp_path):
-    """``jw.stress_profile``'s two programs go through the CLI's store (a warm ``jaxwheel
+    """``jw.stress_profile``'s two programs through the CLI's runner (a warm ``jaxwheel
     paper`` loads them): stored by a first process, loaded by a second, the samples and
     section limits equal, bit for bit, those of a process without the store."""
     script = tmp_path / "profile.py"
@@ -284,7 +304,7 @@ def test_stress_profile_through_the_program_store_gives_the_plain_values(tmp_pat
 
     def run(mode, name):
         out = subprocess.run([sys.executable, str(script), mode, str(tmp_path / name)], env=env,
-                             capture_output=True, text=True, timeout=300, cwd=str(tmp_path))  # fmt: skip
+                             capture_output=True, text=True, cwd=str(tmp_path))  # fmt: skip
         assert out.returncode == 0, out.stderr[-2000:]
         return out.stdout.split(), np.load(tmp_path / f"{name}.npy")
 

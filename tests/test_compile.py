@@ -69,7 +69,7 @@ def test_latency_profile_adds_its_options_and_keeps_the_values():
 
 
 def test_cached_programs_compile_with_their_functions_profile(monkeypatch):
-    from jaxwheel import _program_store
+    from jaxwheel.cli._runtime import program_store as _program_store
 
     seen = []
     real_jit = _compile.jit

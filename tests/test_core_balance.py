@@ -11,7 +11,7 @@ import robust_reference as ref
 from scipy import integrate
 
 import jaxwheel as jw
-from jaxwheel._static import static_load
+from jaxwheel._model.static import static_load
 
 SLIPS = np.array([-1.0, -0.5, 0.0, 0.3, 1.0])
 #: Independent F_z (adaptive quad) at the returned θ_f against W: measured ≤ 1.5e-15.

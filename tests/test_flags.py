@@ -18,7 +18,7 @@ import pytest
 import robust_reference as ref
 
 import jaxwheel as jw
-from jaxwheel._dynamic import efficiency_and_flags
+from jaxwheel._model.dynamic import efficiency_and_flags
 
 G = 9.81
 W_PAPER = 5.0 * G

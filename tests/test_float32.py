@@ -18,8 +18,8 @@ import pytest
 
 import jaxwheel as jw
 from benchmarks.float32_accuracy import differences
-from jaxwheel._static import arc_bracket
-from jaxwheel._stress import _h_minus_sin
+from jaxwheel._model.static import arc_bracket
+from jaxwheel._model.stress import _h_minus_sin
 
 TOL = 1e-5
 #: Bottomed-out lanes (δ_t > h, flagged invalid): the documented looser bound of DP and T.

@@ -267,31 +267,33 @@ def test_cli_explains_an_optimum_on_the_power_balance():
     assert _power_balance_note(SimpleNamespace(active_constraints=(), torque="paper")) == ""
 
 
-PAIR_SEARCH = """
+STORE_SEARCH = """
 import json, sys
 import jax
-from jaxwheel import _cache
-assert _cache.enable_compilation_cache() is not None  # the CLI's store: the program pair
+from jaxwheel.cli._runtime import cache as _cache, program_store as _program_store
+assert _cache.enable_compilation_cache() is not None  # the CLI's program store
 jax.config.update("jax_enable_x64", True)
 import jaxwheel as jw
 from jaxwheel.optimize import EtaAtSlip, optimal_pressure
 res = optimal_pressure(jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(49.05), EtaAtSlip(0.2),
-                       (1.0e3, 2.0e4), options=jw.ModelOptions(torque="tread"))  # fmt: skip
+                       (1.0e3, 2.0e4), options=jw.ModelOptions(torque="tread"),
+                       runner=_program_store.cached_call)  # fmt: skip
+assert _program_store.store_enabled()
 print(json.dumps([res.design["P_w"], res.objective, res.evaluations, res.valid]))
 """
 
 
-def test_program_pair_search_equals_the_one_program_search(tmp_path):
-    """With the CLI's program store on, the searches run the merit as two programs compiled
-    side by side (``jw.compiled_vjp_pair``); without it, as one jitted program. The same
-    search gives the same answer either way (1e-12) and counts the same evaluations."""
+def test_search_through_the_program_store_equals_the_direct_search(tmp_path):
+    """The CLI's runner (the program store, ``runner=cached_call``) and the default
+    (``jw.direct_call``) run the same program: the same search gives the same answer
+    either way (1e-12) and counts the same evaluations."""
     import os
     import subprocess
     import sys
     from pathlib import Path
 
     script = tmp_path / "search.py"
-    script.write_text(PAIR_SEARCH)
+    script.write_text(STORE_SEARCH)
     env = {k: v for k, v in os.environ.items() if k != "JAXWHEEL_NO_CACHE"}
     env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
     env["PYTHONPATH"] = str(Path(__file__).parents[1])

@@ -107,14 +107,14 @@ def test_figures_are_nonempty_pngs(run_dir):
 def test_figures_drawn_by_two_processes_are_the_figures_drawn_by_one(run_dir, tmp_path):
     """The CLI draws half the figures in a forked process (where it can): the files are
     byte for byte those of one process drawing all six."""
-    from jaxwheel.apps._two_processes import fork_available
     from jaxwheel.apps.paper.plots import make_figures
+    from jaxwheel.cli._runtime.two_processes import fork_available
 
     out, text = run_dir
     if fork_available():
         assert "(drawn by 2 processes)" in text
     again = study.run_study(slip_step=STEP, braking=True)
-    files = make_figures(again, tmp_path, split=False)
+    files = make_figures(again, tmp_path)
     assert files.processes == 1
     assert [p.name for p in files.paths] == list(FIGURES)
     for name in FIGURES:
@@ -429,7 +429,7 @@ def test_figure_layout_keeps_every_part_on_the_canvas_and_apart(monkeypatch, gra
     drawn = {}
     monkeypatch.setattr(plots, "_save", lambda fig, path: drawn.__setitem__(path.name, fig))
     result = study.run_study(slip_step=STEP, braking=True, gravity=gravity)
-    plots.make_figures(result, "unused", split=False)
+    plots.make_figures(result, "unused")
     assert sorted(drawn) == sorted(FIGURES)
     faults = {name: _layout_faults(fig) for name, fig in drawn.items()}
     assert not any(faults.values()), faults

@@ -13,7 +13,7 @@ relative, with a floor of 1e-3 of the natural scale for values crossing zero) on
 but braking on the deep flexible row, ≤ 9e-9 there (lete_sand, kinematic braking; the other
 five ≤ 3e-12); all held to 1e-7 as issue #11 asks. On that row the shear displacement
 changes sign on the flat section [−θ_t, θ_t] (asserted below); before the quadrature rows
-were cut at that zero (jaxwheel._rows) DP and T were off there by up to 8.7e-6
+were cut at that zero (jaxwheel._model.rows) DP and T were off there by up to 8.7e-6
 (wong_dry_sand), 2.6e-6 (lete_sand), 3.1e-7 (sandy_loam).
 """
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import jaxwheel as jw
-from jaxwheel import _soil_library as lib
+from jaxwheel._params import soil_library as lib
 
 # Independent unit table: factor from the published unit to the record's unit
 # (SI, φ in degrees). Written here, not imported, so the conversion is checked.

@@ -198,9 +198,9 @@ def test_residual_force_is_the_sections_vertical_force(paper):
     """The dynamic residual's F_z (``vertical_force``: only the integrals F_z needs) is
     ``section_forces``' F_z, on flexible, rigid, driving and braking lanes and on rut
     depths from shallow to the sinkage limit: the skipped integrals feed no F_z term."""
-    from jaxwheel._dynamic import rut_depth
-    from jaxwheel._forces import section_forces, vertical_force
-    from jaxwheel._stress import contact_geometry
+    from jaxwheel._model.dynamic import rut_depth
+    from jaxwheel._model.forces import section_forces, vertical_force
+    from jaxwheel._model.stress import contact_geometry
 
     soil, wheels, load = paper
     options = jw.ModelOptions()
@@ -222,9 +222,9 @@ def test_residual_force_is_the_sections_vertical_force(paper):
 def test_3d_residual_force_is_the_sections_vertical_force(paper):
     """The same for the 3-D model at slip angles 0 … 60°: ``lateral_vertical_force`` is
     ``lateral_forces``' ``sections.Fz`` (both lateral laws)."""
-    from jaxwheel._dynamic import rut_depth
-    from jaxwheel._lateral import lateral_forces, lateral_vertical_force
-    from jaxwheel._stress import contact_geometry
+    from jaxwheel._model.dynamic import rut_depth
+    from jaxwheel._model.lateral import lateral_forces, lateral_vertical_force
+    from jaxwheel._model.stress import contact_geometry
 
     soil, wheels, load = paper
     x = jnp.asarray([0.3, 0.7, 1.0])
@@ -257,8 +257,8 @@ def _cubic_outputs(x, args, options):
 
 def test_solve_and_evaluate_gradient_is_the_closed_form():
     """One VJP of the outputs gives their total derivative through the root (the implicit
-    function theorem, jaxwheel._implicit): against dx/dp = −x/g', dx/dq = 1/g', g' = 3x² + p."""
-    from jaxwheel._implicit import solve_and_evaluate
+    function theorem, jaxwheel._solver.implicit): against dx/dp = −x/g', dx/dq = 1/g', g' = 3x² + p."""
+    from jaxwheel._solver.implicit import solve_and_evaluate
 
     def objective(p, q):
         x, found, (y1, y2) = solve_and_evaluate(_cubic_find, _cubic_outputs, _Perturb(0.0), (p, q))
@@ -286,7 +286,7 @@ def test_solve_and_evaluate_gradient_is_the_closed_form():
 def test_solve_and_evaluate_without_a_root_passes_only_the_outputs_partials():
     """No sign change: the placeholder x = hi carries no root gradient; the outputs keep
     their partial derivatives at it (y2 = p + x: dy2/dp = 1, dy1/dq = x² = 4)."""
-    from jaxwheel._implicit import solve_and_evaluate
+    from jaxwheel._solver.implicit import solve_and_evaluate
 
     def y(p, q):
         x, found, (y1, y2) = solve_and_evaluate(_cubic_find, _cubic_outputs, _Perturb(0.0), (p, q))
@@ -298,8 +298,8 @@ def test_solve_and_evaluate_without_a_root_passes_only_the_outputs_partials():
 
 
 def _one_vjp(args, options):
-    from jaxwheel._dynamic import _contact_state, _solve_rut_variable
-    from jaxwheel._implicit import solve_and_evaluate
+    from jaxwheel._model.dynamic import _contact_state, _solve_rut_variable
+    from jaxwheel._solver.implicit import solve_and_evaluate
 
     return solve_and_evaluate(_solve_rut_variable, _contact_state, options, args)
 
@@ -308,7 +308,7 @@ def test_dynamic_gradient_matches_the_separate_implicit_solve(paper):
     """The dynamic solve's one-VJP gradient (solve_and_evaluate) equals the gradient of the
     root finder's own implicit VJP followed by the forces differentiated separately (the
     construction before issue 11's session 8), on every Performance output, 2-D and 3-D."""
-    from jaxwheel._dynamic import _contact_state, _solve_rut_variable
+    from jaxwheel._model.dynamic import _contact_state, _solve_rut_variable
 
     soil, wheels, load = paper
     wheel = wheels[2]

@@ -1,4 +1,4 @@
-"""jaxwheel._trig: the polynomial sin/cos/tan against NumPy's libm, and the per-program
+"""jaxwheel._numerics.trig: the polynomial sin/cos/tan against NumPy's libm, and the per-program
 choice between them and XLA's (ModelOptions.trig)."""
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import jaxwheel as jw
-from jaxwheel import _trig
 from jaxwheel._batched import _resolve_trig
-from jaxwheel._options import POLYNOMIAL_TRIG_POINTS
+from jaxwheel._numerics import trig as _trig
+from jaxwheel._params.options import POLYNOMIAL_TRIG_POINTS
 
 _sin = jax.jit(_trig.poly_sin)
 _cos = jax.jit(_trig.poly_cos)

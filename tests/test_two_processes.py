@@ -1,4 +1,4 @@
-"""``jaxwheel.apps._two_processes``: jobs split between this process and a forked child.
+"""``jaxwheel.cli._runtime.two_processes``: jobs split between this process and a forked child.
 
 Each job writes the pid of the process that ran it, so a test sees which process did
 what. The child's failures (an exception, a hang past the timeout) must leave the job
@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from jaxwheel.apps import _two_processes as tp
+from jaxwheel.cli._runtime import two_processes as tp
 
 needs_fork = pytest.mark.skipif(not tp.fork_available(), reason="no fork or a single CPU here")
 

@@ -63,8 +63,8 @@ def main(argv: list[str] | None = None) -> int:
 
     Returns once the programs compiled for the command are written to the CLI's store
     (they are written on threads of their own while the command goes on)."""
-    from jaxwheel._cache import enable_compilation_cache
-    from jaxwheel._program_store import wait_for_stores
+    from jaxwheel.cli._runtime.cache import enable_compilation_cache
+    from jaxwheel.cli._runtime.program_store import wait_for_stores
 
     enable_compilation_cache()  # before any compilation (off with JAXWHEEL_NO_CACHE=1)
     import jax

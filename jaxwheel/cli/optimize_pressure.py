@@ -165,6 +165,8 @@ def _write_json(path: Path, res, case: dict, elapsed: float) -> None:
 def run(args) -> int:
     from jaxwheel import optimize as opt
 
+    from ._runtime.program_store import cached_call
+
     soil, wheel, load, objective, options, case = _case(args)
     progress = _ProgressLine(not args.quiet)
     t0 = time.perf_counter()
@@ -179,6 +181,7 @@ def run(args) -> int:
             n_scan=args.scan,
             n_starts=args.starts,
             callback=progress,
+            runner=cached_call,
         )
     finally:
         progress.close()
@@ -193,7 +196,14 @@ def run(args) -> int:
 
         pressures = np.geomspace(args.bounds[0], args.bounds[1], args.plot_points)
         curve = opt.objective_curve(
-            soil, wheel, load, objective, pressures, options=options, lanes=2 * args.starts
+            soil,
+            wheel,
+            load,
+            objective,
+            pressures,
+            options=options,
+            lanes=2 * args.starts,
+            runner=cached_call,
         )
         plot_objective(Path(args.plot), curve, res, case)
         print(f"wrote {args.plot}")

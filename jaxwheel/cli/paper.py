@@ -14,7 +14,6 @@ import time
 from pathlib import Path
 
 import jaxwheel as jw
-from jaxwheel._beside_xla import BesideXla, run_beside_xla
 
 from ._common import UsageError, add_braking_model, add_gravity, add_torque
 
@@ -91,18 +90,17 @@ def _say(line: str) -> None:
     print(f"jaxwheel paper: {line}", flush=True)
 
 
-def _write_files(study, out: Path, json_path: Path, command: str, plotting: BesideXla) -> None:
-    """The figures, the CSV and JSON files and the report, with a progress line each.
-
-    ``plotting``: the import of the figures' module (:func:`_import_plots`), joined (or
-    run, if it has not started) before this thread imports the module itself."""
-    plotting.join()
+def _write_files(study, out: Path, json_path: Path, command: str) -> None:
+    """The figures, the CSV and JSON files and the report, with a progress line each."""
     from jaxwheel.apps.paper import export, plots, report
     from jaxwheel.apps.paper.checks import FAILS, HOLDS, UNKNOWN, verdict_counts
     from jaxwheel.apps.paper.claims import judge
 
+    from ._runtime.two_processes import run_in_two_processes
+
     t0 = time.perf_counter()
-    figures = plots.make_figures(study, out, split=None)  # two processes where a fork is available
+    # Two processes where a fork is available: the CLI owns its process.
+    figures = plots.make_figures(study, out, run_jobs=run_in_two_processes)
     drawn_by = f" (drawn by {figures.processes} processes)" if figures.processes > 1 else ""
     _say(f"figures: {len(figures.paths)} PNG files{drawn_by}  {time.perf_counter() - t0:.1f} s")
 
@@ -121,21 +119,11 @@ def _write_files(study, out: Path, json_path: Path, command: str, plotting: Besi
     )
 
 
-def _import_plots() -> None:
-    """Import the figures' module (matplotlib: 0.5–0.7 s). Run beside the study's
-    compilation or load (:func:`jaxwheel._beside_xla.run_beside_xla`), where XLA releases the
-    GIL: on a warm run the load and the import took 0.58–0.79 s together against
-    1.25–1.37 s one after the other (benchmarks/RESULTS.md, "session 9"). A failed import
-    is tried again by ``_write_files``, which raises it as usual."""
-    try:
-        import jaxwheel.apps.paper.plots  # noqa: F401
-    except Exception:  # noqa: BLE001 - raised again by the import in _write_files
-        pass
-
-
 def run(args) -> int:
     from jaxwheel.apps.paper.study import run_study
     from jaxwheel.apps.paper.tables import format_static_table
+
+    from ._runtime.program_store import cached_call
 
     t_start = time.perf_counter()
     jw.gravity_value(args.gravity)  # a bad --gravity fails before any work
@@ -145,7 +133,6 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     json_path = Path(args.json) if args.json else out / "paper_sweep.json"
     command = _command_line(args)
-    plotting = run_beside_xla(_import_plots)
     study = run_study(
         gravity=args.gravity,
         torque=args.torque,
@@ -154,11 +141,12 @@ def run(args) -> int:
         stress_slip=args.stress_slip,
         slip_step=args.slip_step,
         progress=_say,
+        runner=cached_call,
     )
     print()
     print(format_static_table(study))
     print()
-    _write_files(study, out, json_path, command, plotting)
+    _write_files(study, out, json_path, command)
     _say(f"wrote {out}/ (figures, static.csv, sweep.csv, paper_report.md) and {json_path}")
     _say(f"done in {time.perf_counter() - t_start:.1f} s")
     return 0

@@ -15,6 +15,7 @@ the wheel is drawn at the depth where the soil leaves the wheel: the rear exit p
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +25,10 @@ from matplotlib.lines import Line2D
 
 from .notes import slip_ranges
 from .study import PaperStudy, WheelCase
+
+#: ``run_jobs(here, there) -> bool``: runs two lists of drawing jobs (callables with no
+#: arguments); True when ``there`` ran in a second process (:func:`make_figures`).
+JobRunner = Callable[[Sequence[Callable[[], None]], Sequence[Callable[[], None]]], bool]
 
 #: Okabe–Ito colours (colour-blind safe), black for the stiffest wheel as in the paper.
 COLORS = ("#E69F00", "#0072B2", "#009E73", "#000000", "#CC79A7", "#D55E00")
@@ -479,20 +484,23 @@ class FigureFiles:
     processes: int
 
 
-def make_figures(study: PaperStudy, out: Path, *, split: bool | None = False) -> FigureFiles:
+def make_figures(study: PaperStudy, out: Path, *, run_jobs: JobRunner | None = None) -> FigureFiles:
     """Write all figures into ``out``.
 
-    ``split``: draw the figures of :data:`SECOND_PROCESS` in a forked process at the
-    same time as the others (:func:`jaxwheel.apps._two_processes.run_in_two_processes`;
-    None: where a fork is available). The files are the same either way (tested byte
-    for byte). The default, False, draws them all here: a fork is for a short-lived
-    process such as the CLI's, not for a user's notebook.
+    ``run_jobs(here, there) -> bool``: how the two lists of drawing jobs are run, the
+    figures of :data:`SECOND_PROCESS` being ``there``; it returns whether ``there`` ran in
+    a second process. The default draws them all here, one after the other. The CLI,
+    a short-lived process of its own, passes one that forks for ``there``; the files
+    are the same either way (tested byte for byte).
     """
-    from jaxwheel.apps._two_processes import run_in_two_processes
-
     out = Path(out)
     jobs = {name: (lambda make=make, path=out / name: make(study, path)) for name, make in MAKERS.items()}
     here = [job for name, job in jobs.items() if name not in SECOND_PROCESS]
     there = [jobs[name] for name in SECOND_PROCESS]
-    two = run_in_two_processes(here, there, split=split)
+    if run_jobs is None:
+        for job in (*here, *there):
+            job()
+        two = False
+    else:
+        two = run_jobs(here, there)
     return FigureFiles(paths=[out / name for name in FIGURES], processes=2 if two else 1)

@@ -127,6 +127,7 @@ class _Setup:
     pressures: np.ndarray
     slip: np.ndarray
     slip_braking: np.ndarray
+    runner: jw.Runner
 
     @property
     def all_slips(self) -> np.ndarray:
@@ -134,7 +135,7 @@ class _Setup:
         return np.concatenate([self.slip_braking, self.slip])
 
 
-def _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pressures) -> _Setup:
+def _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pressures, runner) -> _Setup:
     options = jw.ModelOptions(torque=torque, braking=braking_model)
     if not (-1.0 <= stress_slip <= 1.0):
         raise ValueError(f"stress slip = {stress_slip!r} is outside the valid range [-1, 1]")
@@ -150,6 +151,7 @@ def _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pres
         pressures=P,
         slip=slips,
         slip_braking=slips_b,
+        runner=runner,
     )
 
 
@@ -159,7 +161,7 @@ def _study_core(soil, wheels, load, slips, options):
 
     The inputs were validated eagerly (:func:`_validate`); traced, the library calls
     skip their own checks and compute the same numbers. One program instead of two, and
-    one the CLI can keep compiled between runs (:func:`jaxwheel.cached_call`).
+    one a process owner can keep compiled between runs (``runner``, :data:`jaxwheel.Runner`).
     The static state is the sweep's own (every slip of a design carries the same masked
     ``solve_static``), not a second static solve traced and compiled beside it.
     """
@@ -170,7 +172,7 @@ def _study_core(soil, wheels, load, slips, options):
 def _solve(setup: _Setup):
     """The static state and the sweep over ``setup.all_slips`` (inputs checked eagerly first)."""
     jw.validate_inputs(setup.soil, setup.wheels, setup.load, setup.all_slips)
-    return jw.cached_call(
+    return setup.runner(
         _study_core,
         (setup.soil, setup.wheels, setup.load, np.asarray(setup.all_slips, float)),
         dict(options=setup.options),
@@ -207,9 +209,15 @@ def _profile(setup: _Setup, out, i: int, stress_slip: float) -> jw.StressProfile
         k = int(on_grid[0])
         lane = _lane(out, i, k)
         return jw.stress_profile(
-            setup.soil, wheel_i, setup.load, float(all_slips[k]), setup.options, result=lane
+            setup.soil,
+            wheel_i,
+            setup.load,
+            float(all_slips[k]),
+            setup.options,
+            result=lane,
+            runner=setup.runner,
         )
-    return jw.stress_profile(setup.soil, wheel_i, setup.load, stress_slip, setup.options)
+    return jw.stress_profile(setup.soil, wheel_i, setup.load, stress_slip, setup.options, runner=setup.runner)
 
 
 def _sweep_numpy(out) -> tuple[dict, dict, np.ndarray]:
@@ -248,6 +256,7 @@ def run_study(
     slip_step: float = 0.05,
     pressures: Sequence[float] = jw.PAPER_PRESSURES,
     progress: Callable[[str], None] | None = None,
+    runner: jw.Runner = jw.direct_call,
 ) -> PaperStudy:
     """Run Table 2 over the slip grid through ``jw.static_state`` and ``jw.sweep``.
 
@@ -260,12 +269,14 @@ def run_study(
         slip_step: spacing of the slip grid (0.05 in the paper).
         pressures: wheel pressures P_w [Pa].
         progress: called with one line per stage.
+        runner: how the study's programs are run (:data:`jaxwheel.Runner`; the CLI's
+            keeps them compiled between runs).
 
     Returns:
         A :class:`PaperStudy`.
     """
     say = progress or (lambda _line: None)
-    setup = _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pressures)
+    setup = _setup(gravity, torque, braking, braking_model, stress_slip, slip_step, pressures, runner)
     W, n = float(setup.load.W), len(setup.pressures)
     timings = {}
 

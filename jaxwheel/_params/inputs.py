@@ -4,7 +4,7 @@ The batched layer (:mod:`jaxwheel._batched`) and clients that call the per-lane 
 themselves (optimisers, fits, benchmarks) share these steps:
 
 1. :func:`validate_inputs`: concrete, non-physical input raises ``ValueError`` naming the
-   quantity, its value and the valid range (one table, :mod:`jaxwheel._ranges`); traced
+   quantity, its value and the valid range (one table, :mod:`jaxwheel._params.ranges`); traced
    input is skipped here and flagged in the result's :class:`Validity` instead;
 2. :func:`common_dtype` and :func:`cast_tree`: every leaf cast to the result type of the
    inputs (float32 in, float32 out; the library never switches x64 on).
@@ -20,11 +20,10 @@ import jax.numpy as jnp
 import numpy as np
 from jax.typing import ArrayLike
 
-from ._load import Load
-from ._ranges import check_eager
-from ._soil import Soil
-from ._validate import check_range
-from ._wheel import Wheel
+from .load import Load
+from .ranges import check_eager, check_range
+from .soil import Soil
+from .wheel import Wheel
 
 #: Valid range of the slip ratio s (eq 9).
 SLIP_RANGE = (-1.0, 1.0)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ._load import Load, gravity_value
-from ._soil import Soil
-from ._wheel import Wheel
+from .load import Load, gravity_value
+from .soil import Soil
+from .wheel import Wheel
 
 #: Wheel pressures of Table 2 / Sec 4.1 [Pa].
 PAPER_PRESSURES: tuple[float, ...] = (1250.0, 2500.0, 5000.0, 10000.0)

@@ -11,7 +11,7 @@ LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
 #: defaults the model is the seed model; :meth:`ModelOptions.as_dict` omits them there.
 OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
 SOLVER_OPTIONS = ("secant", "newton", "illinois")
-#: How sin/cos/tan are computed (jaxwheel._trig): "auto" lets the batched layer choose by
+#: How sin/cos/tan are computed (jaxwheel._numerics.trig): "auto" lets the batched layer choose by
 #: batch size (:data:`POLYNOMIAL_TRIG_POINTS`), the per-lane core then uses the enclosing
 #: choice (default "xla").
 TRIG_OPTIONS = ("auto", "xla", "polynomial")
@@ -73,7 +73,7 @@ class ModelOptions:
             n(s) = n + n_1 (√(s² + ε²) − ε) in the dynamic solve (ε = 0.01).
         trig: how sin, cos and tan are computed (the values agree to rounding):
             ``"xla"`` (``jnp.sin`` etc.: quick to compile), ``"polynomial"``
-            (jaxwheel._trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
+            (jaxwheel._numerics.trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
             in twice the time) or
             ``"auto"`` (the batched layer picks "polynomial" from
             :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core

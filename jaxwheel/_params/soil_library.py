@@ -35,7 +35,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ._soil import Soil
+from .soil import Soil
 
 #: Fields of :class:`Soil` a record must account for (published or assumed).
 SOIL_FIELDS: tuple[str, ...] = ("c", "phi_deg", "k_c", "k_phi", "n", "k", "lam", "a_0", "a_1")

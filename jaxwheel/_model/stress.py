@@ -27,14 +27,14 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._bekker import bekker_modulus
-from ._grousers import shear_radius
-from ._numerics import safe_div, safe_pow, safe_sqrt, shear_mobilisation
-from ._options import ModelOptions
-from ._pytree import pytree_dataclass
-from ._soil import Soil
-from ._trig import cos, sin, tan
-from ._wheel import Wheel
+from .._numerics.safe import safe_div, safe_pow, safe_sqrt, shear_mobilisation
+from .._numerics.trig import cos, sin, tan
+from .._params.options import ModelOptions
+from .._params.soil import Soil
+from .._params.wheel import Wheel
+from .._pytree import pytree_dataclass
+from .bekker import bekker_modulus
+from .grousers import shear_radius
 
 
 @pytree_dataclass
@@ -115,7 +115,7 @@ def arc_normal_stress(theta, centre, scale, g: ContactGeometry, soil: Soil, whee
     cos θ_e − cos θ_f = 2 sin(θ_f − d/2) sin(d/2) is written with d itself (forming θ_e
     and subtracting θ_f again would lose d's digits where d is small: at θ_f for σ_f,
     at θ_r for σ_r). ``centre`` and ``scale`` broadcast against θ, so the force integrals
-    evaluate the rows of both laws as one block (:func:`jaxwheel._forces.contact_integrals`).
+    evaluate the rows of both laws as one block (:func:`jaxwheel._model.forces.contact_integrals`).
     """
     d = (theta - centre) * scale  # θ_f minus the angle whose σ_f this point takes
     cos_diff = 2.0 * sin(g.theta_f - 0.5 * d) * sin(0.5 * d)
@@ -152,7 +152,7 @@ def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
 
 def shear_displacement_arc(theta, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
     """j(θ) [m] on the arcs (eq 11; braked-wheel form for s < 0 under ``kinematic``);
-    r is the shear radius r_s = r + h_g of a grousered wheel (:mod:`jaxwheel._grousers`)."""
+    r is the shear radius r_s = r + h_g of a grousered wheel (:mod:`jaxwheel._model.grousers`)."""
     return _arc_displacement(0.5 * (g.theta_f - theta), g, wheel, options)
 
 
@@ -218,7 +218,7 @@ REAR_ARC, FLAT, FRONT_BEFORE_PEAK, FRONT_BEYOND_PEAK = 0, 1, 2, 3
 #: Their names, indexed by code.
 SECTION_NAMES: tuple[str, ...] = ("rear arc", "flat", "front arc (sigma_r)", "front arc (sigma_f)")
 #: The patch end at which each section's stress falls to zero like (distance)^n (for
-#: clustered quadrature nodes, :func:`jaxwheel._quadrature.section_nodes`), or None.
+#: clustered quadrature nodes, :func:`jaxwheel._numerics.quadrature.section_nodes`), or None.
 SINGULAR_END: dict[int, str | None] = {
     REAR_ARC: "a",
     FLAT: None,

@@ -32,15 +32,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._bekker import bekker_modulus, rigid_max_load, rigid_static_sinkage
-from ._load import Load
-from ._numerics import safe_div, safe_pow, safe_sqrt
-from ._options import DEFAULT_OPTIONS, ModelOptions
-from ._pytree import pytree_dataclass
-from ._root import first_root_of_scan
-from ._soil import Soil
-from ._trig import follows_options, sin
-from ._wheel import Wheel
+from .._numerics.safe import safe_div, safe_pow, safe_sqrt
+from .._numerics.trig import follows_options, sin
+from .._params.load import Load
+from .._params.options import DEFAULT_OPTIONS, ModelOptions
+from .._params.soil import Soil
+from .._params.wheel import Wheel
+from .._pytree import pytree_dataclass
+from .._solver.root import first_root_of_scan
+from .bekker import bekker_modulus, rigid_max_load, rigid_static_sinkage
 
 #: Deflection angle below which the wheel counts as rigid (Sec 3.1) [rad].
 RIGID_CUT_RAD = math.radians(0.5)

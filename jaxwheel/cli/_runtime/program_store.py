@@ -1,4 +1,4 @@
-"""The CLI's store of compiled programs: traced once, loaded on every later run (issue 11).
+"""The CLI's store of compiled programs: traced once, loaded on every later run.
 
 JAX's persistent cache keeps compiled executables keyed by the lowered program, so a
 warm run still traces every function in Python and lowers it to StableHLO before it
@@ -9,9 +9,17 @@ serialize_executable``) in ``<cache>/programs``, keyed by everything that decide
 trace: the function, the source of the packages it is built from, the library
 versions, the backend and JAX's numeric settings, the static arguments and the
 structure, shapes and dtypes of the array arguments. A warm run loads the executable
-and calls it: no tracing, no lowering. The store is on only where
-:func:`jaxwheel._cache.enable_compilation_cache` turned it on (the CLI does); a gradient
-kept as two programs is :mod:`jaxwheel._vjp_pair`'s.
+and calls it: no tracing, no lowering.
+
+:func:`cached_call` is a :data:`jaxwheel.Runner`: the CLI passes it to the library as
+``runner=``; the library itself never keeps programs. The store is on only where
+:func:`jaxwheel.cli._runtime.cache.enable_compilation_cache` turned it on.
+
+A stored executable is a pickle, and unpickling runs code: a file planted in the folder
+would be code run by the next command. So a file is loaded only when, checked on the
+opened descriptor (no symlink followed), it is a regular file owned by this user and
+writable by no one else (:mod:`jaxwheel.cli._runtime.private_files`); anything else is
+skipped with a warning and the program is compiled instead.
 """
 
 from __future__ import annotations
@@ -21,20 +29,21 @@ import os
 import threading
 from pathlib import Path
 
-from ._beside_xla import _start_waiting_tasks
+from .private_files import read_private_file
 
 _PROGRAM_DIR: list[Path | None] = [None]  # set by use_folder (enable_compilation_cache)
 #: Most executables kept in the program folder; beyond it the oldest go (each source
 #: edit keys new ones, and an executable is megabytes).
 MAX_PROGRAMS = 64
-_PROGRAMS: dict[str, object] = {}  # key -> the loaded executable (None: run plain)
+_PROGRAMS: dict[str, object] = {}  # key -> the loaded executable
 _FINGERPRINT: dict[tuple[str, ...], str] = {}
 
 
 def use_folder(folder: Path | None) -> None:
     """Keep programs in ``folder`` from now on (None: keep none). Called by
-    :func:`jaxwheel._cache.enable_compilation_cache`, which makes the folder."""
+    :func:`jaxwheel.cli._runtime.cache.enable_compilation_cache`, which makes the folder."""
     _PROGRAM_DIR[0] = folder
+    _PROGRAMS.clear()
 
 
 def _source_fingerprint(folders: tuple[str, ...]) -> str:
@@ -66,10 +75,14 @@ def _versions() -> str:
     versions.append(f"{device.platform} {device.device_kind}")
     for flag in ("jax_enable_x64", "jax_default_matmul_precision", "jax_numpy_rank_promotion"):
         versions.append(f"{flag} {getattr(jax.config, flag)}")
+    # The compile options (jaxwheel.compiler_options) change the executable too.
+    versions.append(f"JAXWHEEL_XLA_DEFAULTS {os.environ.get('JAXWHEEL_XLA_DEFAULTS', '')}")
     return "; ".join(versions)
 
 
-def _program_key(fn, static_key: str, leaves: list, in_tree) -> str:
+def program_key(fn, static_key: str, leaves: list, in_tree) -> str:
+    """The key of ``fn``'s executable for these static arguments and array leaves
+    (module docstring: what decides the trace)."""
     import hashlib
     import sys
 
@@ -100,20 +113,18 @@ def _named(program, fn, key: str):
 
 
 @contextlib.contextmanager
-def _no_jax_cache_copy(active: bool = True):
+def _no_jax_cache_copy():
     """Inside: JAX's persistent cache writes no entry (its minimum compile time is
     infinity), for programs this store keeps itself (:func:`_fresh_compile`)."""
     import jax
 
     setting = "jax_persistent_cache_min_compile_time_secs"
     previous = getattr(jax.config, setting)
-    if active:
-        jax.config.update(setting, float("inf"))
+    jax.config.update(setting, float("inf"))
     try:
         yield
     finally:
-        if active:
-            jax.config.update(setting, previous)
+        jax.config.update(setting, previous)
 
 
 def _fresh_compile(key: str, fn, args: tuple, static: dict):
@@ -124,15 +135,11 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     reloaded copy fails: "Function ... not found"), so only a fresh compilation may be
     stored here, and a copy in JAX's cache would never be read: a later run loads this
     store's copy before anything is lowered. So JAX's cache is kept out of this one
-    compilation: the minimum compile time of an entry it writes is set to infinity for
-    the call (on the optimiser's program that write cost 0.29 s serialising and 0.07 s
-    compressing a 3.7 MB executable; benchmarks/RESULTS.md, "session 9"), and JAX finds
-    no entry to read: the program is lowered under a name of its own, ``jit_<fn>_<key>``
-    (JAX's cache keys start with the module name), and no entry is ever written under
-    such a name. (Sessions 7–8 let JAX write its copy too, and compiled once more when a
-    run had stopped between the two writes.)
+    compilation: it writes no entry (minimum compile time infinity for the call), and it
+    finds none to read, the program being lowered under a name of its own,
+    ``jit_<fn>_<key>`` (JAX's cache keys start with the module name).
     """
-    from ._compile import jit
+    from ... import _compile
 
     def program(*xs):
         return fn(*xs, **static)
@@ -140,31 +147,30 @@ def _fresh_compile(key: str, fn, args: tuple, static: dict):
     with _no_jax_cache_copy():
         # The function's own compile profile ("latency" for the optimiser's programs):
         # ``program`` calls ``fn`` traced, where only the outer program's options apply.
-        lowered = jit(_named(program, fn, key), profile=getattr(fn, "profile", "throughput")).lower(*args)
-        _start_waiting_tasks()  # XLA's compilation releases the GIL
-        return lowered.compile()
+        profile = getattr(fn, "profile", "throughput")
+        return _compile.jit(_named(program, fn, key), profile=profile).lower(*args).compile()
 
 
 def _load(key: str):
-    """The stored executable ``key`` (its GIL-free load starts the waiting tasks), or None
-    when there is none or it cannot be read."""
+    """The stored executable ``key``, or None when there is none, it cannot be read, or it
+    is not a private file of this user's (module docstring)."""
     import pickle
 
     from jax.experimental import serialize_executable
 
     path = _PROGRAM_DIR[0] / f"{key}.pickle"
-    if not path.exists():
+    data = read_private_file(path)
+    if data is None:
         return None
     try:
-        blob = pickle.loads(path.read_bytes())
-        _start_waiting_tasks()  # loading releases the GIL
-        return serialize_executable.deserialize_and_load(*blob)
+        return serialize_executable.deserialize_and_load(*pickle.loads(data))
     except Exception:  # a damaged or foreign entry: compiled again and overwritten
         return None
 
 
 def _store(key: str, compiled, folder: Path) -> None:
-    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key`` in ``folder``."""
+    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key`` in
+    ``folder``, written private (mode 0600) under a temporary name, then renamed."""
     import pickle
 
     from jax.experimental import serialize_executable
@@ -176,9 +182,11 @@ def _store(key: str, compiled, folder: Path) -> None:
     path = folder / f"{key}.pickle"
     tmp = path.with_suffix(f".tmp{os.getpid()}-{threading.get_ident()}")
     try:
-        tmp.write_bytes(blob)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+        with os.fdopen(fd, "wb") as f:
+            f.write(blob)
         os.replace(tmp, path)
-        _prune(path.parent)
+        _prune(folder)
     except OSError:
         pass  # a read-only cache: the program still runs, it is compiled again next time
 
@@ -188,15 +196,9 @@ _STORING_LOCK = threading.Lock()
 
 
 def _store_soon(key: str, compiled) -> None:
-    """:func:`_store` on a thread of its own, while the program already runs.
-
-    Writing the optimiser's program (3.7 MB) takes 0.3–0.5 s and holds the GIL for most
-    of it (``python -m benchmarks.store_gil``: a Python loop beside it ran at 13–15 % of
-    its speed), while XLA's compilation releases it. So a write gains where it overlaps a
-    compilation: the pair's forward program is written while the backward one compiles
-    (:func:`_compile_pair`); beside Python work it only takes turns with it. The CLI's
-    ``main`` waits for the writes (:func:`wait_for_stores`) before it returns; the thread
-    is not a daemon, so a script's normal exit waits for it too."""
+    """:func:`_store` on a thread of its own, while the program already runs (writing the
+    optimiser's 3.7 MB executable takes 0.3–0.5 s). The CLI's ``main`` waits for the
+    writes (:func:`wait_for_stores`) before it returns."""
     folder = _PROGRAM_DIR[0]  # as it is now: a test may point the store elsewhere meanwhile
     thread = threading.Thread(target=_store, args=(key, compiled, folder), name=f"jaxwheel-store-{key[:8]}")
     with _STORING_LOCK:
@@ -213,16 +215,6 @@ def wait_for_stores() -> None:
         thread.join()
 
 
-def _load_or_compile(key: str, fn, args: tuple, static: dict):
-    """The executable of ``fn(*args, **static)``: read from the program folder, or
-    traced and compiled now (and written to it on a thread of its own)."""
-    compiled = _load(key)
-    if compiled is None:
-        compiled = _fresh_compile(key, fn, args, static)
-        _store_soon(key, compiled)
-    return compiled
-
-
 def _prune(folder: Path) -> None:
     """Delete the least recently written executables beyond :data:`MAX_PROGRAMS`."""
     entries = sorted(folder.glob("*.pickle"), key=lambda f: f.stat().st_mtime)
@@ -230,16 +222,10 @@ def _prune(folder: Path) -> None:
         f.unlink(missing_ok=True)
 
 
-def program_store_enabled() -> bool:
-    """Whether :func:`cached_call` and :func:`jaxwheel.compiled_vjp_pair` keep compiled
-    programs on disk in this process (the CLI turns the store on:
-    :func:`jaxwheel.enable_compilation_cache`)."""
-    return _enabled()
-
-
-def _enabled() -> bool:
-    # Only while JAX's own cache points at ours (a test that records the settings instead
-    # of applying them leaves this off).
+def store_enabled() -> bool:
+    """Whether :func:`cached_call` keeps programs on disk in this process: a folder is
+    set, and JAX's own cache points at the same root (a test that records the settings
+    instead of applying them leaves this off)."""
     import jax
 
     d = _PROGRAM_DIR[0]
@@ -247,25 +233,29 @@ def _enabled() -> bool:
 
 
 def cached_call(fn, args: tuple, static: dict | None = None, static_key: str | None = None):
-    """``fn(*args, **static)`` through an executable kept on disk between processes.
+    """``fn(*args, **static)`` through an executable kept on disk between processes: a
+    :data:`jaxwheel.Runner`.
 
     ``fn`` is a jitted function, ``args`` its array arguments (pytrees of arrays),
     ``static`` its static keyword arguments and ``static_key`` a text that identifies
     them across processes (e.g. their ``repr`` where it is stable); ``static_key=None``
-    means the call cannot be keyed and runs as a plain call. Without the cache
-    (:func:`jaxwheel.enable_compilation_cache` not called, or ``JAXWHEEL_NO_CACHE``) it is a plain
-    call too. The values are the same: the executable is the one ``jax.jit`` compiles
-    for this call, stored and read back.
+    means the call cannot be keyed and runs as a plain call. Without the store (not
+    enabled, or ``JAXWHEEL_NO_CACHE``) it is a plain call too. The values are the same:
+    the executable is the one ``jax.jit`` compiles for this call, stored and read back.
     """
     static = static or {}
-    if static_key is None or not _enabled():
+    if static_key is None or not store_enabled():
         return fn(*args, **static)
     import jax
 
     leaves, in_tree = jax.tree_util.tree_flatten(args)
-    key = _program_key(fn, static_key, leaves, in_tree)
+    key = program_key(fn, static_key, leaves, in_tree)
     if key not in _PROGRAMS:
-        _PROGRAMS[key] = _load_or_compile(key, fn, args, static)
+        compiled = _load(key)
+        if compiled is None:
+            compiled = _fresh_compile(key, fn, args, static)
+            _store_soon(key, compiled)
+        _PROGRAMS[key] = compiled
     try:
         return _PROGRAMS[key](*args)
     except Exception:  # noqa: BLE001 - an executable that loads but does not run

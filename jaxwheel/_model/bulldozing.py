@@ -25,14 +25,14 @@ import math
 import jax
 import jax.numpy as jnp
 
-from ._grousers import shear_radius
-from ._numerics import safe_pow, shear_mobilisation
-from ._options import ModelOptions
-from ._quadrature import section_nodes
-from ._soil import Soil
-from ._stress import ContactGeometry
-from ._trig import cos, sin, tan
-from ._wheel import Wheel
+from .._numerics.quadrature import section_nodes
+from .._numerics.safe import safe_pow, shear_mobilisation
+from .._numerics.trig import cos, sin, tan
+from .._params.options import ModelOptions
+from .._params.soil import Soil
+from .._params.wheel import Wheel
+from .grousers import shear_radius
+from .stress import ContactGeometry
 
 
 def bulldozing_coefficients(phi: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -46,7 +46,7 @@ def bulldozing_force(
     g: ContactGeometry, soil: Soil, wheel: Wheel, c_y: jax.Array, options: ModelOptions
 ) -> tuple[jax.Array, jax.Array]:
     """(F_u [N], M_u [N·m]) of the side wall; ``c_y`` is the lateral slide rate (see
-    :func:`jaxwheel._lateral.slip_kinematics`)."""
+    :func:`jaxwheel._model.lateral.slip_kinematics`)."""
     r = wheel.r
     theta, w = section_nodes(g.theta_rear, g.theta_f, options.quad_order)
     h = r * 2.0 * sin(0.5 * (g.theta_f + theta)) * sin(0.5 * (g.theta_f - theta))

@@ -23,8 +23,18 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from ._bulldozing import bulldozing_force
-from ._forces import (
+from .._numerics.trig import follows_options
+from .._outcomes import Validity
+from .._params.load import Load
+from .._params.options import DEFAULT_OPTIONS, ModelOptions
+from .._params.ranges import TESTED_DOMAIN, in_range
+from .._params.soil import Soil
+from .._params.wheel import Wheel
+from .._pytree import pytree_dataclass
+from .._solver.implicit import solve_and_evaluate
+from .._solver.root import first_root, first_root_newton, first_root_secant
+from .bulldozing import bulldozing_force
+from .forces import (
     SectionForces,
     drawbar_pull,
     flexing_resistance,
@@ -33,20 +43,10 @@ from ._forces import (
     tractive_efficiency,
     vertical_force,
 )
-from ._implicit import solve_and_evaluate
-from ._lateral import lateral_forces, lateral_vertical_force, slip_kinematics
-from ._load import Load
-from ._options import DEFAULT_OPTIONS, ModelOptions
-from ._pytree import pytree_dataclass
-from ._ranges import TESTED_DOMAIN, in_range
-from ._root import first_root, first_root_newton, first_root_secant
-from ._slip_sinkage import dynamic_soil
-from ._soil import Soil
-from ._static import StaticState
-from ._stress import contact_geometry
-from ._trig import follows_options
-from ._validity import Validity
-from ._wheel import Wheel
+from .lateral import lateral_forces, lateral_vertical_force, slip_kinematics
+from .slip_sinkage import dynamic_soil
+from .static import StaticState
+from .stress import contact_geometry
 
 
 @pytree_dataclass

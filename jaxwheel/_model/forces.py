@@ -1,11 +1,11 @@
 """Wheel forces and torque from the stress field (eqs 13–17, 19) and the flexing
 resistance R_w (eq 16, Wong's form).
 
-Each quadrature row of :func:`jaxwheel._rows.quadrature_rows` (the contact sections, the
+Each quadrature row of :func:`jaxwheel._model.rows.quadrature_rows` (the contact sections, the
 front arc split at θ_m where σ has a kink, every section cut at the zeros of j where τ
 has one) is integrated with its own fixed Gauss–Legendre rule
-(:mod:`jaxwheel._quadrature`), so each integrand is smooth on its interval; the 3-D
-wheel (:mod:`jaxwheel._lateral`) integrates the same rows with its own shear stresses.
+(:mod:`jaxwheel._numerics.quadrature`), so each integrand is smooth on its interval; the 3-D
+wheel (:mod:`jaxwheel._model.lateral`) integrates the same rows with its own shear stresses.
 With docs/model.md's readings (front integrals over [θ_t, θ_f]):
 
     F_z = rb∫_front (τ sinθ + σ cosθ) + σ_t b l_t + rb∫_rear (τ sinθ + σ cosθ)     (eq 13)
@@ -29,13 +29,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._numerics import safe_div
-from ._options import ModelOptions
-from ._pytree import pytree_dataclass
-from ._quadrature import gauss_legendre
-from ._rows import quadrature_rows, shear_rates
-from ._soil import Soil
-from ._stress import (
+from .._numerics.quadrature import gauss_legendre
+from .._numerics.safe import safe_div
+from .._numerics.trig import cos, follows_options, sin, tan
+from .._params.options import ModelOptions
+from .._params.soil import Soil
+from .._params.wheel import Wheel
+from .._pytree import pytree_dataclass
+from .rows import quadrature_rows, shear_rates
+from .stress import (
     FLAT,
     REAR_ARC,
     ContactGeometry,
@@ -46,8 +48,6 @@ from ._stress import (
     shear_stress,
     sigma_flat,
 )
-from ._trig import cos, follows_options, sin, tan
-from ._wheel import Wheel
 
 
 @pytree_dataclass
@@ -85,7 +85,7 @@ class SectionForces:
 def _block_nodes(rows, order: int, dtype):
     """Nodes θ and weights w, shape (rows, order), of rows of one Gauss–Legendre order.
 
-    Row by row these are :func:`jaxwheel._quadrature.section_nodes` (the same values,
+    Row by row these are :func:`jaxwheel._numerics.quadrature.section_nodes` (the same values,
     bitwise): θ = O + S·U and w = (b − a)·V with origin O, signed span S and the constant
     node pattern U, V of the row's clustering (U = u, V = w_GL plain; U = u², V = 2u w_GL
     clustered, O = b and S = −(b − a) at the upper end). The limits are stacked per
@@ -119,7 +119,7 @@ def seed_shear(on_flat, theta, sigma, j, soil):
 
 def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_only=False) -> dict:
     """The stress integrals over the quadrature rows, cut at the zeros of j(θ) of rates
-    (α, β) (:mod:`jaxwheel._rows`), each row with its own ``quad_order``-point rule.
+    (α, β) (:mod:`jaxwheel._model.rows`), each row with its own ``quad_order``-point rule.
 
     ``shear(on_flat, θ, σ, j, soil)`` gives the shear stresses at the nodes of the arcs
     (``on_flat`` False) or of the flat: (τ,) for the seed model, (τ_x, τ_y) for the 3-D

@@ -7,8 +7,8 @@ import math
 
 from jax.typing import ArrayLike
 
-from ._pytree import pytree_dataclass
-from ._ranges import check_eager
+from .._pytree import pytree_dataclass
+from .ranges import check_eager
 
 
 @pytree_dataclass

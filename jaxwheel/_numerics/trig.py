@@ -55,7 +55,7 @@ import math
 import jax
 import jax.numpy as jnp
 
-from ._options import TRIG_OPTIONS
+from .._params.options import TRIG_OPTIONS
 
 # π/2 = PIO2_1 + PIO2_2 + PIO2_3: float64 parts with trailing zero bits, so k·PIO2_1
 # and k·PIO2_2 are exact for k < 2²⁰ (fdlibm's __kernel_rem_pio2 constants).

@@ -5,7 +5,8 @@ k_c/b + k_φ), its unit, its valid interval and which objects it needs. The same
 drives both tiers of validation (docs/model.md, "Validity"):
 
 * :func:`check_eager` raises ``ValueError`` naming the quantity, the offending value and
-  the interval, for concrete input (outside jit);
+  the interval, for concrete input (outside jit; :func:`check_range` is the single
+  check it makes, usable on any named value);
 * :func:`in_range` returns the traced boolean that ``Validity.params_in_range`` carries
   (inside jit/vmap/grad nothing can raise).
 
@@ -27,8 +28,73 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._bekker import bekker_modulus
-from ._validate import _fmt, check_range, is_concrete
+from .._model.bekker import bekker_modulus
+
+
+def is_concrete(x: Any) -> bool:
+    """True when ``x`` is a concrete number or array (not a tracer, not a placeholder)."""
+    if isinstance(x, jax.core.Tracer):
+        return False
+    if isinstance(x, (bool, int, float, np.number, np.ndarray, jax.Array)):
+        return True
+    return False
+
+
+def all_concrete(*xs: Any) -> bool:
+    return all(is_concrete(x) for x in xs)
+
+
+def as_numpy(x: Any) -> np.ndarray:
+    return np.asarray(x, dtype=np.float64)
+
+
+def _fmt(values: np.ndarray) -> str:
+    flat = values.ravel()
+    if flat.size == 1:
+        return repr(float(flat[0]))
+    return np.array2string(flat[:6], precision=6) + (" ..." if flat.size > 6 else "")
+
+
+def check_range(
+    owner: str,
+    name: str,
+    value: Any,
+    *,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> None:
+    """Raise ``ValueError`` unless every element of ``value`` is finite and in range.
+
+    The message names ``owner.name`` (``name`` alone when ``owner`` is empty), the
+    offending value(s) and the valid range. Traced values are skipped (they are flagged
+    inside the model instead).
+    """
+    if not is_concrete(value):
+        return
+    v = as_numpy(value)
+    bad = ~np.isfinite(v)
+    if np.isfinite(lo):
+        bad |= (v <= lo) if lo_open else (v < lo)
+    if np.isfinite(hi):
+        bad |= (v >= hi) if hi_open else (v > hi)
+    if np.any(bad):
+        raise ValueError(
+            f"{owner + '.' if owner else ''}{name} = {_fmt(v[bad])}{' ' + unit if unit else ''} "
+            f"is outside the valid range {format_range(lo, hi, lo_open, hi_open, unit)} (finite values only)"
+        )
+
+
+def format_range(lo: float, hi: float, lo_open: bool = False, hi_open: bool = False, unit: str = "") -> str:
+    """Interval notation, e.g. ``(0, 1.5708) rad`` or ``[0, inf) Pa`` (an infinite end is open)."""
+    left = "(" if (lo_open or not np.isfinite(lo)) else "["
+    right = ")" if (hi_open or not np.isfinite(hi)) else "]"
+    lo_s = "-inf" if not np.isfinite(lo) else f"{lo:g}"
+    hi_s = "inf" if not np.isfinite(hi) else f"{hi:g}"
+    return f"{left}{lo_s}, {hi_s}{right}" + (f" {unit}" if unit else "")
+
 
 INF = math.inf
 

@@ -14,7 +14,7 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 
-from ._numerics import safe_div
+from .._numerics.safe import safe_div
 
 
 def bekker_modulus(soil: Any, length: Any, xp: Any = jnp) -> jax.Array:

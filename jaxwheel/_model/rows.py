@@ -3,7 +3,7 @@
 τ = sign(j)(c + σ tan φ)(1 − e^{−|j|/k}) (eq 10) has a second-derivative jump where the
 shear displacement j changes sign, and for k ≪ r θ_f a near-step of width ~k there; one
 Gauss–Legendre rule across it converges only algebraically. Braking, j changes sign
-inside the sections, so each section of :func:`jaxwheel._stress.contact_sections` is cut
+inside the sections, so each section of :func:`jaxwheel._model.stress.contact_sections` is cut
 at its zeros of j and every row (piece) has a smooth integrand (docs/model.md, "Shear
 reversal under braking"). Written with the shear rates (α, β) of
 
@@ -11,7 +11,7 @@ reversal under braking"). Written with the shear rates (α, β) of
     j_flat = j_arc(θ_t) + (α − β)(r sin θ_t − (r − δ_t) tan θ)                (eq 12)
 
 — (α, β) = (1, 1 − s) (eq 11), (1 + s, 1) for ``braking="kinematic"`` and s < 0, and
-(a, c_x) for τ_x of the 3-D wheel (:func:`jaxwheel._lateral.slip_kinematics`); at
+(a, c_x) for τ_x of the 3-D wheel (:func:`jaxwheel._model.lateral.slip_kinematics`); at
 β = 0 these coincide, so the 3-D path cuts where the seed path does. With β ≤ α
 (driving) j > 0 on every section and nothing is cut.
 
@@ -37,9 +37,11 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._grousers import shear_radius
-from ._options import ModelOptions
-from ._stress import (
+from .._numerics.trig import cos, sin, tan
+from .._params.options import ModelOptions
+from .._params.wheel import Wheel
+from .grousers import shear_radius
+from .stress import (
     FLAT,
     FRONT_BEFORE_PEAK,
     FRONT_BEYOND_PEAK,
@@ -48,8 +50,6 @@ from ._stress import (
     ContactGeometry,
     contact_sections,
 )
-from ._trig import cos, sin, tan
-from ._wheel import Wheel
 
 #: Newton steps of the arc zeros (monotone, quadratic once near a simple zero).
 NEWTON_STEPS = 8
@@ -166,7 +166,7 @@ def quadrature_rows(g: ContactGeometry, wheel: Wheel, rates, order: int) -> tupl
     integrals, the 3-D path and the stress profile.
 
     ``rates`` = (α, β) of j (eq 11); ``code`` (a Python int) says which stress law and
-    which j apply (:func:`jaxwheel._stress.section_stress`). The rows an uncut section
+    which j apply (:func:`jaxwheel._model.stress.section_stress`). The rows an uncut section
     has (the first of each section and both front rows beyond θ_m') take ``order``
     points, so without a reversal the rule is the uncut one; the arc rows only a
     reversal opens take :func:`reversal_order` points (the flat's second row, which the

@@ -37,15 +37,15 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._forces import SectionForces, assemble_sections, contact_integrals, normal_force
-from ._grousers import shear_radius
-from ._numerics import shear_mobilisation
-from ._options import ModelOptions
-from ._pytree import pytree_dataclass
-from ._soil import Soil
-from ._stress import ContactGeometry
-from ._trig import cos, follows_options, sin, tan
-from ._wheel import Wheel
+from .._numerics.safe import shear_mobilisation
+from .._numerics.trig import cos, follows_options, sin, tan
+from .._params.options import ModelOptions
+from .._params.soil import Soil
+from .._params.wheel import Wheel
+from .._pytree import pytree_dataclass
+from .forces import SectionForces, assemble_sections, contact_integrals, normal_force
+from .grousers import shear_radius
+from .stress import ContactGeometry
 
 
 @pytree_dataclass
@@ -75,7 +75,7 @@ def slip_kinematics(slip: jax.Array, beta: jax.Array, options: ModelOptions):
 
 
 def displacement_arc(theta, g: ContactGeometry, wheel: Wheel, kin) -> tuple[jax.Array, jax.Array]:
-    """(j_x, j_y) [m] on the arcs (r: the shear radius r_s of :mod:`jaxwheel._grousers`)."""
+    """(j_x, j_y) [m] on the arcs (r: the shear radius r_s of :mod:`jaxwheel._model.grousers`)."""
     a, c_x, c_y = kin
     d_theta = g.theta_f - theta
     r_s = shear_radius(wheel)
@@ -106,7 +106,7 @@ def shear_stresses(sigma, j_x, j_y, soil: Soil, options: ModelOptions) -> tuple[
 
 
 def _shear_3d(g: ContactGeometry, wheel: Wheel, kin, options: ModelOptions):
-    """The 3-D model's shear for :func:`jaxwheel._forces.contact_integrals`: (τ_x, τ_y)
+    """The 3-D model's shear for :func:`jaxwheel._model.forces.contact_integrals`: (τ_x, τ_y)
     from the displacements at slip kinematics ``kin`` (the seed model's j is unused)."""
 
     def shear(on_flat, theta, sigma, _j_seed, soil):
@@ -122,7 +122,7 @@ def lateral_forces(
 ) -> LateralForces:
     """Section forces (τ_x) and the lateral shear force and moment at slip angle β [rad].
 
-    The seed model's integration (:func:`jaxwheel._forces.contact_integrals`: the same
+    The seed model's integration (:func:`jaxwheel._model.forces.contact_integrals`: the same
     quadrature rows, cut at the zeros of j_x, and the same normal stress) with the 3-D
     model's shear stresses; τ_y adds the F_y and M_z integrals. At β = 0, j_x and the
     rows are the seed model's, so the forces are too.
@@ -145,7 +145,7 @@ def lateral_vertical_force(
     """F_z [N] of the 3-D model at slip angle β, the residual of its dynamic solve:
     :func:`lateral_forces`' ``sections.Fz`` (the same sums) without the integrals F_z
     does not need (the flat's shear, H, R_c, T, F_y, M_z;
-    :func:`jaxwheel._forces.vertical_force` for the seed model's)."""
+    :func:`jaxwheel._model.forces.vertical_force` for the seed model's)."""
     kin = slip_kinematics(g.slip, beta, options)
     shear = _shear_3d(g, wheel, kin, options)
     return normal_force(

@@ -15,8 +15,8 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from ._options import ModelOptions
-from ._soil import Soil
+from .._params.options import ModelOptions
+from .._params.soil import Soil
 
 #: Smoothing width ε of |s| in n(s) = n + n_1 (√(s² + ε²) − ε).
 SLIP_SINKAGE_EPS = 0.01

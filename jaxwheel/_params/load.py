@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from jax.typing import ArrayLike
 
-from ._pytree import pytree_dataclass
-from ._ranges import check_eager
-from ._validate import check_range
+from .._pytree import pytree_dataclass
+from .ranges import check_eager, check_range
 
 #: Surface gravities [m/s²] accepted by name.
 GRAVITY: dict[str, float] = {"earth": 9.81, "mars": 3.71, "moon": 1.62}

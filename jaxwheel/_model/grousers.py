@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import jax
 
-from ._wheel import Wheel
+from .._params.wheel import Wheel
 
 
 def has_grousers(wheel: Wheel) -> bool:

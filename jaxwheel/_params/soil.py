@@ -8,8 +8,8 @@ import dataclasses
 import jax
 from jax.typing import ArrayLike
 
-from ._pytree import pytree_dataclass
-from ._ranges import check_eager
+from .._pytree import pytree_dataclass
+from .ranges import check_eager
 
 #: Soil fields of the 3-D model (docs/model.md, "The 3-D wheel"), default 0.
 SOIL_3D_FIELDS: tuple[str, ...] = ("n_1", "gamma")
