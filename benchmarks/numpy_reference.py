@@ -384,7 +384,7 @@ def _points(soil, wheel, W, static, slip, options: Options) -> dict:
     out = dict(z=p.z, theta_f=theta_f, theta_r=p.theta_r, theta_m=p.theta_m, Fz=Fz, H=H, R_c=R_c, R_w=R_w,
                R=R_c + R_w, DP=DP, T=T)  # fmt: skip
     out = {key: np.where(ok, v, np.nan) for key, v in out.items()}
-    out.update(eta=eta, dynamic_found=found, static_feasible=static["feasible"])
+    out.update(eta=eta, dynamic_equilibrium=found, static_equilibrium=static["feasible"])
     for key in ("theta_t", "delta_t", "l_t", "z0"):
         out[key] = np.where(static["feasible"], static[key], np.nan)
     return out

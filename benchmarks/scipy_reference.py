@@ -203,11 +203,11 @@ def performance(
 ) -> dict:
     """Dynamic sinkage and forces at one slip. ``static`` may be passed in (a sweep solves it
     once per design, as jaxwheel.sweep does). Returns a dict of floats (NaN where the model
-    has no answer, with ``static_feasible`` / ``dynamic_found`` saying why)."""
+    has no answer, with ``static_equilibrium`` / ``dynamic_equilibrium`` saying why)."""
     if static is None:
         static = solve_static(soil, wheel, W, options)
     out = {key: static[key] for key in ("theta_t", "delta_t", "l_t", "z0")}
-    out.update(static_feasible=static["feasible"], dynamic_found=False)
+    out.update(static_equilibrium=static["feasible"], dynamic_equilibrium=False)
     nan_fields = ("z", "theta_f", "theta_r", "theta_m", "Fz", "H", "R_c", "R_w", "R", "DP", "T", "eta")
     if not static["feasible"]:
         out.update(dict.fromkeys(nan_fields, math.nan))
@@ -218,7 +218,7 @@ def performance(
         return _vertical(_Patch(theta_f, soil, wheel, static, slip, options), tol) - W
 
     theta_f, found = _first_root(residual, theta_t, _HALF_PI, SCAN_POINTS)
-    out["dynamic_found"] = found
+    out["dynamic_equilibrium"] = found
     if not found:
         out.update(dict.fromkeys(nan_fields, math.nan))
         return out

@@ -24,38 +24,44 @@ from ._pytree import pytree_dataclass
 
 @dataclasses.dataclass(frozen=True)
 class Reason:
-    """An outcome the model, the optimiser or the fit reports.
+    """A condition the model, the optimiser or the fit reports, by its one name.
 
     Attributes:
-        code: stable identifier (also the constraint name where one exists).
+        code: the condition's name: the :class:`Validity` field that carries it where
+            there is one, the constraint name of ``jaxwheel.optimize`` where there is one,
+            and the key in JSON records and reports.
         label: a few words, for tables and CSV cells.
         message: one sentence, for reports and error lines.
         fault: True when the number it flags is not valid (False: information only).
+        reported_when: the value of the condition's flag that is reported (False for a
+            condition that should hold, such as ``static_equilibrium``; True for one that
+            should not, such as ``bottomed_out``).
+        rigid_message: the sentence for a rigid wheel, where it differs.
     """
 
     code: str
     label: str
     message: str
     fault: bool = True
+    reported_when: bool = True
+    rigid_message: str | None = None
 
 
 _ALL = (
     Reason(
-        "static_infeasible_rigid",
-        "no static equilibrium",
-        "no static equilibrium: as a rigid wheel it would sink to its axle (z0 >= r)",
-    ),
-    Reason(
-        "static_infeasible",
+        "static_equilibrium",
         "no static equilibrium",
         "no static equilibrium: the wheel cannot carry the load with its static sinkage "
         "above the axle (see StaticState.max_load)",
+        reported_when=False,
+        rigid_message="no static equilibrium: as a rigid wheel it would sink to its axle (z0 >= r)",
     ),
     Reason(
-        "dynamic_not_found",
+        "dynamic_equilibrium",
         "no dynamic sinkage in range",
         "no dynamic equilibrium in the sinkage range searched: z <= r (below the axle) for the "
         "seed model, z <= D (the wheel buried to its top) for the 3-D model (ModelOptions.lateral set)",
+        reported_when=False,
     ),
     Reason(
         "bottomed_out", "bottomed out", "bottomed out: deflection delta_t exceeds the deformable height h"
@@ -65,22 +71,25 @@ _ALL = (
         "eta > 1",
         "eta > 1: power balance violated (torque option 'paper', see docs/model.md)",
     ),
-    Reason("slip_out_of_range", "slip outside [-1, 1]", "slip outside [-1, 1]"),
+    Reason("slip_in_range", "slip outside [-1, 1]", "slip outside [-1, 1]", reported_when=False),
     Reason(
-        "params_out_of_range",
+        "params_in_range",
         "parameter out of range",
         "a soil, wheel or load parameter is outside its valid range (traced input)",
+        reported_when=False,
     ),
     Reason(
-        "slip_angle_out_of_range",
+        "slip_angle_in_range",
         "slip angle outside [-90, 90] deg",
         "slip angle outside [-pi/2, pi/2] rad (traced input)",
+        reported_when=False,
     ),
     Reason(
-        "outside_tested_domain",
+        "in_tested_domain",
         "outside the tested domain",
         "an input lies outside the domain the tests cover (jaxwheel.TESTED_DOMAIN, docs/model.md)",
         fault=False,
+        reported_when=False,
     ),
     Reason(
         "eta_undefined",
@@ -95,9 +104,10 @@ _ALL = (
         fault=False,
     ),
     Reason(
-        "drawbar_unreachable",
+        "drawbar_reachable",
         "drawbar pull not reached",
         "required drawbar pull not reached for any slip <= 1",
+        reported_when=False,
     ),
     Reason("objective_undefined", "objective undefined", "the model gives no objective value"),
     Reason(
@@ -111,41 +121,43 @@ _ALL = (
 #: Every reason by code.
 REASONS: Mapping[str, Reason] = {r.code: r for r in _ALL}
 
+#: The :class:`Validity` flags explained by :func:`reason_codes`, in the order reasons
+#: are listed (faults first, information last).
+_EXPLAINED = (
+    "static_equilibrium",
+    "dynamic_equilibrium",
+    "bottomed_out",
+    "eta_exceeds_one",
+    "slip_in_range",
+    "params_in_range",
+    "slip_angle_in_range",
+    "in_tested_domain",
+    "eta_undefined",
+    "braking",
+)
+
 
 def reason_codes(flags: Mapping[str, bool]) -> list[str]:
     """The codes explaining one result, from its :class:`Validity` flags (by field name).
 
     A failed static equilibrium is the root cause: the dynamic solve is then not
-    reported separately. ``eta_undefined`` and ``braking`` (information) come last. Flags that a record does
-    not keep count as good (``rigid`` as False: both static codes share one label).
+    reported separately. Flags that a record does not keep count as good.
     """
     out = []
-    if not flags["static_feasible"]:
-        out.append("static_infeasible_rigid" if flags.get("rigid", False) else "static_infeasible")
-    elif not flags["dynamic_found"]:
-        out.append("dynamic_not_found")
-    if flags["bottomed_out"]:
-        out.append("bottomed_out")
-    if flags["eta_exceeds_one"]:
-        out.append("eta_exceeds_one")
-    if not flags.get("slip_in_range", True):
-        out.append("slip_out_of_range")
-    if not flags.get("params_in_range", True):
-        out.append("params_out_of_range")
-    if not flags.get("slip_angle_in_range", True):
-        out.append("slip_angle_out_of_range")
-    if not flags.get("in_tested_domain", True):
-        out.append("outside_tested_domain")
-    if flags.get("eta_undefined", False):
-        out.append("eta_undefined")
-    if flags["braking"]:
-        out.append("braking")
+    for code in _EXPLAINED:
+        reason = REASONS[code]
+        if code not in flags:
+            continue
+        if bool(flags[code]) == reason.reported_when:
+            out.append(code)
+    if "static_equilibrium" in out and "dynamic_equilibrium" in out:
+        out.remove("dynamic_equilibrium")
     return out
 
 
-def messages(codes: list[str]) -> list[str]:
-    """The sentences for ``codes``."""
-    return [REASONS[c].message for c in codes]
+def messages(codes: list[str], rigid: bool = False) -> list[str]:
+    """The sentences for ``codes`` (of a rigid wheel's result: ``rigid``)."""
+    return [(rigid and REASONS[c].rigid_message) or REASONS[c].message for c in codes]
 
 
 def labels(codes: list[str]) -> list[str]:
@@ -158,9 +170,9 @@ class Validity:
     """Boolean flags (arrays broadcasting like the result).
 
     Attributes:
-        static_feasible: a static equilibrium F_z0 = W exists (Sec 3.1) with the static
+        static_equilibrium: a static equilibrium F_z0 = W exists (Sec 3.1) with the static
             sinkage z0 + δ_t below the axle. If not, every quantity that needs it is NaN.
-        dynamic_found: a dynamic sinkage z ≤ z_max with F_z = W exists (Sec 4.1 step 3; z_max =
+        dynamic_equilibrium: a dynamic sinkage z ≤ z_max with F_z = W exists (Sec 4.1 step 3; z_max =
             r for the seed model, D for the 3-D model: ``jaxwheel._model.dynamic.sinkage_limit``). If
             not, the forces are NaN.
         rigid: the wheel is rigid (asked for, or θ_t < 0.5°). Information, not a fault.
@@ -183,8 +195,8 @@ class Validity:
             other quantities are valid (e.g. a free-rolling wheel on stiff clay at s = 0).
     """
 
-    static_feasible: jax.Array
-    dynamic_found: jax.Array
+    static_equilibrium: jax.Array
+    dynamic_equilibrium: jax.Array
     rigid: jax.Array
     bottomed_out: jax.Array
     eta_exceeds_one: jax.Array
@@ -199,8 +211,8 @@ class Validity:
     def valid(self) -> jax.Array:
         """All physics checks pass (``rigid`` and ``braking`` are information only)."""
         return (
-            self.static_feasible
-            & self.dynamic_found
+            self.static_equilibrium
+            & self.dynamic_equilibrium
             & ~self.bottomed_out
             & ~self.eta_exceeds_one
             & self.slip_in_range
@@ -214,7 +226,7 @@ class Validity:
         The messages of :meth:`codes` (:data:`jaxwheel.REASONS`). For a batch, select one
         lane first, e.g. ``jax.tree_util.tree_map(lambda x: x[i], result.validity).reasons()``.
         """
-        return messages(self.codes())
+        return messages(self.codes(), rigid=bool(np.asarray(self.rigid)))
 
     def codes(self) -> list[str]:
         """Reason codes (keys of :data:`jaxwheel.REASONS`) for a single concrete result."""
@@ -228,18 +240,17 @@ class Validity:
         flags = {name: bool(v.item()) for name, v in values.items()}
         return reason_codes(flags)
 
+    def reduce(self, all_=jnp.all, any_=jnp.any) -> Validity:
+        """Every flag reduced over all axes: ``all_`` for the conditions that should hold
+        (``static_equilibrium``, ``slip_in_range``, …), ``any_`` for the others
+        (``bottomed_out``, ``braking``, …). ``rigid`` holds only where every lane is rigid."""
+        out = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            should_hold = f.name == "rigid" or not REASONS[f.name].reported_when
+            out[f.name] = all_(value) if should_hold else any_(value)
+        return Validity(**out)
+
     def all(self) -> Validity:
-        """Reduce every flag over all axes (any for faults, all for the good ones)."""
-        return Validity(
-            static_feasible=jnp.all(self.static_feasible),
-            dynamic_found=jnp.all(self.dynamic_found),
-            rigid=jnp.all(self.rigid),
-            bottomed_out=jnp.any(self.bottomed_out),
-            eta_exceeds_one=jnp.any(self.eta_exceeds_one),
-            slip_in_range=jnp.all(self.slip_in_range),
-            braking=jnp.any(self.braking),
-            params_in_range=jnp.all(self.params_in_range),
-            slip_angle_in_range=jnp.all(self.slip_angle_in_range),
-            in_tested_domain=jnp.all(self.in_tested_domain),
-            eta_undefined=jnp.any(self.eta_undefined),
-        )
+        """:meth:`reduce` with ``jnp.all`` and ``jnp.any``."""
+        return self.reduce()

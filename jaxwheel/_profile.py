@@ -179,7 +179,7 @@ def stress_profile(
     theta_m, theta_f = _scalar(g.theta_m), _scalar(g.theta_f)
     has_rear = bool(theta_r < -theta_t)
     empty = np.zeros(0)
-    if not bool(np.asarray(result.validity.static_feasible & result.validity.dynamic_found)):
+    if not bool(np.asarray(result.validity.static_equilibrium & result.validity.dynamic_equilibrium)):
         return StressProfile(
             empty, empty, empty, empty, np.zeros(0, int), *(4 * [float("nan")]), False, result
         )

@@ -3,14 +3,18 @@
 A design (soil, wheel, load) is admissible when
 
 ==================== ============================================ =========================
-name                 condition                                    margin m (≥ 0 admissible)
+name                 holds when                                   margin m (≥ 0 admissible)
 ==================== ============================================ =========================
 static_equilibrium   the wheel carries W at rest (Sec 3.1)        (max_load − W) / W
 dynamic_equilibrium  a dynamic sinkage z ≤ r exists (Sec 4.1)     +1 / −1 (a flag only)
-bottoming_out        no bottoming out: δ_t ≤ h                    (h − δ_t) / h
-power_balance        η ≤ 1 at every slip the objective uses       1 − η_max
+bottomed_out         not bottomed out: δ_t ≤ h                    (h − δ_t) / h
+eta_exceeds_one      not so: η ≤ 1 at every slip the objective    1 − η_max
+                     uses (the power balance)
 drawbar_reachable    DP(s) = DP_req for some s ∈ [0, 1]           (DP(1) − DP_req) / W
 ==================== ============================================ =========================
+
+Each name is the condition's one name (:data:`jaxwheel.REASONS`): the
+:class:`jaxwheel.Validity` flag, the reason code and the key in records.
 
 Two uses, two representations:
 
@@ -45,25 +49,17 @@ from ._objectives import ObjectiveEval
 CONSTRAINTS: tuple[str, ...] = (
     "static_equilibrium",
     "dynamic_equilibrium",
-    "bottoming_out",
-    "power_balance",
+    "bottomed_out",
+    "eta_exceeds_one",
     "drawbar_reachable",
 )
 
-#: The reason code (:data:`jaxwheel.REASONS`) of each violated constraint, and of the
-#: two other things a search reports at a boundary.
-REASON_CODES: dict[str, str] = {
-    "static_equilibrium": "static_infeasible",
-    "dynamic_equilibrium": "dynamic_not_found",
-    "bottoming_out": "bottomed_out",
-    "power_balance": "eta_exceeds_one",
-    "drawbar_reachable": "drawbar_unreachable",
-    "objective_undefined": "objective_undefined",
-    "rigid_cut": "rigid_cut",
+#: What a violated constraint means, for messages: the text of ``jaxwheel.REASONS``,
+#: whose codes are the constraint names (one name per condition), and of the two other
+#: things a search reports at a boundary.
+DESCRIPTIONS: dict[str, str] = {
+    name: REASONS[name].message for name in (*CONSTRAINTS, "objective_undefined", "rigid_cut")
 }
-
-#: What a violated constraint means, for messages (the text of ``jaxwheel.REASONS``).
-DESCRIPTIONS: dict[str, str] = {name: REASONS[code].message for name, code in REASON_CODES.items()}
 
 
 def _nan_to(xp, x: jax.Array, fill: float) -> jax.Array:
@@ -78,12 +74,14 @@ def margins(ev: ObjectiveEval) -> dict[str, jax.Array]:
     margins) in numpy: the same IEEE operations, without a compiled program each.
     """
     xp = np if isinstance(ev.W, np.ndarray | np.generic) else jnp
-    feasible = ev.validity.static_feasible
+    feasible = ev.validity.static_equilibrium
     return {
         "static_equilibrium": (ev.max_load - ev.W) / ev.W,
-        "dynamic_equilibrium": xp.where(~feasible | ev.validity.dynamic_found, 1.0, -1.0).astype(ev.W.dtype),
-        "bottoming_out": xp.where(feasible, (ev.h - ev.delta_t) / ev.h, 1.0),
-        "power_balance": xp.where(feasible, _nan_to(xp, 1.0 - ev.eta_max, 0.0), 1.0),
+        "dynamic_equilibrium": xp.where(~feasible | ev.validity.dynamic_equilibrium, 1.0, -1.0).astype(
+            ev.W.dtype
+        ),
+        "bottomed_out": xp.where(feasible, (ev.h - ev.delta_t) / ev.h, 1.0),
+        "eta_exceeds_one": xp.where(feasible, _nan_to(xp, 1.0 - ev.eta_max, 0.0), 1.0),
         "drawbar_reachable": xp.where(feasible, _nan_to(xp, ev.dp_reach / ev.W, -1.0), 1.0),
     }
 
@@ -93,13 +91,13 @@ def satisfied(ev: ObjectiveEval) -> dict[str, jax.Array]:
     makes the others moot; they are then reported as holding, so that only the root
     cause is named."""
     v = ev.validity
-    moot = ~v.static_feasible
+    moot = ~v.static_equilibrium
     return {
-        "static_equilibrium": v.static_feasible,
-        "dynamic_equilibrium": moot | v.dynamic_found,
-        "bottoming_out": moot | ~v.bottomed_out,
-        "power_balance": moot | ~v.eta_exceeds_one,
-        "drawbar_reachable": moot | ~v.dynamic_found | ev.reachable,
+        "static_equilibrium": v.static_equilibrium,
+        "dynamic_equilibrium": moot | v.dynamic_equilibrium,
+        "bottomed_out": moot | ~v.bottomed_out,
+        "eta_exceeds_one": moot | ~v.eta_exceeds_one,
+        "drawbar_reachable": moot | ~v.dynamic_equilibrium | ev.drawbar_reachable,
     }
 
 

@@ -37,8 +37,8 @@ def _soil_from_vector(vec: jax.Array) -> jw.Soil:
 def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
     """Per row: (DP, T, z), their gradients w.r.t. the soil vector, and validity flags.
 
-    Returns ``y`` (N, 3), ``J`` (N, 3, 9) and ``flags`` (N, 4): static_feasible,
-    dynamic_found, bottomed_out, eta_exceeds_one. Compiled once per row count, wheel
+    Returns ``y`` (N, 3), ``J`` (N, 3, 9) and ``flags`` (N, 4): static_equilibrium,
+    dynamic_equilibrium, bottomed_out, eta_exceeds_one. Compiled once per row count, wheel
     kind (rigid flag) and model options, whatever the data or the fitted subset.
     """
 
@@ -46,7 +46,9 @@ def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
         def f(vec):
             p = jw.performance(_soil_from_vector(vec), w, jw.Load(W=W_i), s_i, options)
             v = p.validity
-            flags = jnp.stack([v.static_feasible, v.dynamic_found, v.bottomed_out, v.eta_exceeds_one])
+            flags = jnp.stack(
+                [v.static_equilibrium, v.dynamic_equilibrium, v.bottomed_out, v.eta_exceeds_one]
+            )
             return jnp.stack([getattr(p, MODEL_FIELD[q]) for q in FIT_QUANTITIES]), flags
 
         y, vjp, flags = jax.vjp(f, soil_vec, has_aux=True)

@@ -80,8 +80,8 @@ class ObjectiveEval:
         validity: the model's flags (:class:`jaxwheel.Validity`): static ones from the
             static solve, dynamic ones reduced over the slips the objective used (all()
             for the good flags, any() for the faults).
-        reachable: the required drawbar pull is met for some s ∈ [0, 1] (always true for
-            the other objectives).
+        drawbar_reachable: the required drawbar pull is met for some s ∈ [0, 1] (always
+            true for the other objectives).
     """
 
     value: jax.Array
@@ -94,7 +94,7 @@ class ObjectiveEval:
     max_load: jax.Array
     W: jax.Array
     validity: Validity
-    reachable: jax.Array
+    drawbar_reachable: jax.Array
 
 
 def _all(x: jax.Array) -> jax.Array:
@@ -119,17 +119,15 @@ def _record(value, slip, eta_max, dp_reach, static: StaticState, wheel, load, pe
         h=jnp.asarray(wheel.h, value.dtype),
         max_load=static.max_load,
         W=jnp.asarray(load.W, value.dtype),
-        validity=Validity(
-            static_feasible=static.feasible,
-            dynamic_found=_all(v.dynamic_found),
+        # Every flag of the slips used, reduced (all() for the conditions that should
+        # hold, any() for the others); the static ones from the static solve.
+        validity=dataclasses.replace(
+            v.reduce(_all, _any),
+            static_equilibrium=static.feasible,
             rigid=static.rigid,
             bottomed_out=static.bottomed_out,
-            eta_exceeds_one=_any(v.eta_exceeds_one),
-            slip_in_range=_all(v.slip_in_range),
-            braking=_any(v.braking),
-            params_in_range=_all(v.params_in_range),
         ),
-        reachable=reachable,
+        drawbar_reachable=reachable,
     )
 
 
@@ -238,7 +236,7 @@ class EtaAtDrawbar:
     s* comes from :func:`jaxwheel.first_root` (``scan_points`` points then
     ``refine_steps`` Illinois steps, fixed cost under vmap) and is differentiated by the
     implicit function theorem. If DP(0) ≥ DP_req already, s* = 0. If no s ≤ 1 reaches
-    DP_req the design is flagged (``reachable = False``) and η is NaN.
+    DP_req the design is flagged (``drawbar_reachable = False``) and η is NaN.
 
     Cost: ``scan_points + refine_steps + 2`` model evaluations (the root find, η at
     s*, and DP at s = 1 for the reachability margin).

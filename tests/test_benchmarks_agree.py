@@ -65,7 +65,7 @@ def test_scipy_reference_agrees(case):
             for i in range(n_d)
         ]
     ref = {f: np.array([[p[f] for p in row] for row in res]).reshape(np.shape(out.z)) for f in res[0][0]}
-    assert np.all(ref["dynamic_found"]) and np.all(ref["static_feasible"])
+    assert np.all(ref["dynamic_equilibrium"]) and np.all(ref["static_equilibrium"])
     worst = agree.check(f"scipy ({name})", agree.errors(out, ref, float(load.W), 0.1))
     assert worst < agree.TOLERANCE
     # The cases exercise what they claim: η is NaN exactly for braking slip.

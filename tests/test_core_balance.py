@@ -43,7 +43,7 @@ def test_dynamic_balance_holds(soil, load, wheel_kind, braking):
         "rigid": jw.Wheel.rigid_wheel(0.2, 0.1),
     }[wheel_kind]
     out = jw.sweep(soil, wheel, load, SLIPS, jw.ModelOptions(braking=braking))
-    assert np.all(np.asarray(out.validity.dynamic_found))
+    assert np.all(np.asarray(out.validity.dynamic_equilibrium))
     # F_z at the returned sinkage recomputed independently (tests/robust_reference.py:
     # adaptive scipy quad of eq 13 at θ_f, not the library's Gauss rule), against W.
     W = float(load.W)

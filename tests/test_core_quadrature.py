@@ -110,7 +110,7 @@ CASES = [
 def test_default_quadrature_matches_adaptive(soil, load, kind, P_w, s, braking, torque):
     wheel = jw.Wheel.rigid_wheel(0.2, 0.1) if P_w is None else jw.paper_wheel(P_w)
     p = jw.performance(soil, wheel, load, s, jw.ModelOptions(braking=braking, torque=torque))
-    assert bool(p.validity.dynamic_found)
+    assert bool(p.validity.dynamic_equilibrium)
     ref = reference_forces(soil, wheel, p.static, float(p.theta_f), s, braking, torque)
     for key, val in ref.items():
         got = float(getattr(p, key))

@@ -138,7 +138,7 @@ def test_batch_with_infeasible_lane(soil, load):
     batch = jw.sweep(soil, jw.paper_wheel(pressures), load, SLIPS)
     assert batch.DP.shape == (3, len(SLIPS))
     v = batch.validity
-    assert not np.any(np.asarray(v.static_feasible[0])) and np.all(np.asarray(v.static_feasible[1:]))
+    assert not np.any(np.asarray(v.static_equilibrium[0])) and np.all(np.asarray(v.static_equilibrium[1:]))
     assert np.all(np.isnan(np.asarray(batch.DP[0])))
     for i in (1, 2):
         single = jw.sweep(soil, jw.paper_wheel(float(pressures[i])), load, SLIPS)

@@ -49,8 +49,8 @@ LANES = [
 INFORMATION = ("braking", "tests cover")
 VALID = [not any(r for r in reasons if not any(i in r for i in INFORMATION)) for *_, reasons in LANES]
 FLAG_NAMES = (
-    "static_feasible",
-    "dynamic_found",
+    "static_equilibrium",
+    "dynamic_equilibrium",
     "bottomed_out",
     "eta_exceeds_one",
     "slip_in_range",
@@ -125,7 +125,7 @@ def test_lane_flags_and_reasons(vmapped, i):
     assert len(reasons) == len(fragments), reasons
     for fragment, reason in zip(fragments, reasons, strict=True):
         assert fragment in reason
-    answered = bool(v.static_feasible) and bool(v.dynamic_found)
+    answered = bool(v.static_equilibrium) and bool(v.dynamic_equilibrium)
     for value in (p.z, p.DP, p.T, p.H, p.R, p.Fz, p.theta_f):
         # Numbers exist exactly where both equilibria exist; elsewhere NaN, explained above.
         assert bool(np.isfinite(value)) == answered, name
@@ -141,7 +141,7 @@ def test_lane_flags_and_reasons(vmapped, i):
         assert abs(Fz - W) <= 1e-10 * W, (Fz, W)
     # η is reported for driving slips only.
     assert bool(np.isfinite(p.eta)) == (answered and slip >= 0 and not bool(v.eta_undefined))
-    if bool(v.static_feasible):
+    if bool(v.static_equilibrium):
         assert np.isfinite(float(p.static.z0))
     else:
         # The message points at max_load: it must be below the load for a lane it calls infeasible.
@@ -150,8 +150,8 @@ def test_lane_flags_and_reasons(vmapped, i):
 
 def _validity(**flags) -> jw.Validity:
     base = dict(
-        static_feasible=True,
-        dynamic_found=True,
+        static_equilibrium=True,
+        dynamic_equilibrium=True,
         rigid=False,
         bottomed_out=False,
         eta_exceeds_one=False,
@@ -163,9 +163,9 @@ def _validity(**flags) -> jw.Validity:
 
 def test_reasons_for_a_wheel_rigid_by_the_cut_without_equilibrium():
     """A rigid lane has no static equilibrium only when Bekker's sinkage reaches the axle."""
-    reasons = _validity(static_feasible=False, dynamic_found=False, rigid=True).reasons()
+    reasons = _validity(static_equilibrium=False, dynamic_equilibrium=False, rigid=True).reasons()
     assert reasons == ["no static equilibrium: as a rigid wheel it would sink to its axle (z0 >= r)"]
-    reasons = _validity(static_feasible=False, dynamic_found=False).reasons()
+    reasons = _validity(static_equilibrium=False, dynamic_equilibrium=False).reasons()
     assert reasons[0].startswith("no static equilibrium: the wheel cannot carry the load")
 
 

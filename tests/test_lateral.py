@@ -269,7 +269,7 @@ def test_slip_angle_range_is_checked_eagerly_and_flagged_traced():
     st = jw.solve_static(SOIL, FLEX, LOAD)
     flag = jax.jit(lambda b: jw.solve_dynamic(SOIL, FLEX, LOAD, st, 0.3, opts, slip_angle=b).validity)(2.0)
     assert not bool(flag.slip_angle_in_range) and not bool(flag.valid)
-    assert "slip_angle_out_of_range" in flag.codes()
+    assert "slip_angle_in_range" in flag.codes()
 
 
 def test_float32_follows_input():
@@ -349,6 +349,6 @@ def test_deep_sinkage_gradients_match_finite_differences():
 def test_seed_model_still_stops_at_the_axle():
     """The same lane without the 3-D options: no root with z ≤ r, flagged, NaN numbers."""
     p = jw.performance(DEEP_SOIL, RIGID, DEEP_LOAD, 0.5, jw.ModelOptions(slip_sinkage=True))
-    assert bool(p.validity.static_feasible) and not bool(p.validity.dynamic_found)
-    assert p.validity.codes() == ["dynamic_not_found"] and np.isnan(float(p.z))
+    assert bool(p.validity.static_equilibrium) and not bool(p.validity.dynamic_equilibrium)
+    assert p.validity.codes() == ["dynamic_equilibrium"] and np.isnan(float(p.z))
     assert "z <= r" in p.validity.reasons()[0]

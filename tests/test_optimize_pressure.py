@@ -75,7 +75,7 @@ def test_optimum_matches_dense_grid(name):
     else:
         curve = objective_curve(soil, wheel, load, objective, GRID, options=TREAD)
     j, best = grid_best(curve)
-    assert res.valid and res.validity["bottoming_out"] and res.validity["power_balance"]
+    assert res.valid and res.validity["bottomed_out"] and res.validity["eta_exceeds_one"]
     # An interior optimum in all three cases: the grid maximum has admissible neighbours.
     assert curve["admissible"][j - 1] and curve["admissible"][j + 1]
     assert res.active_constraints == ()
@@ -96,10 +96,10 @@ def test_optimum_on_bottoming_constraint():
     curve = objective_curve(soil, wheel, load, objective, GRID, options=TREAD)
     j, best = grid_best(curve)
     assert res.valid
-    assert res.active_constraints == ("bottoming_out",)
-    assert 0.0 <= res.margins["bottoming_out"] < 1e-4
+    assert res.active_constraints == ("bottomed_out",)
+    assert 0.0 <= res.margins["bottomed_out"] < 1e-4
     # The constraint binds: the next lower grid pressure bottoms out, and η would rise there.
-    assert not curve["bottoming_out"][j - 1] and curve["bottoming_out"][j]
+    assert not curve["bottomed_out"][j - 1] and curve["bottomed_out"][j]
     assert curve["objective"][j - 1] > curve["objective"][j]
     assert res.gradient["P_w"] < 0.0
     assert GRID[j - 1] <= res.P_w_opt <= GRID[j]  # within one grid step, on the feasible side
@@ -115,9 +115,9 @@ def test_paper_torque_optimum_on_power_balance():
     curve = objective_curve(soil, wheel, load, objective, GRID, options=PAPER)
     j, best = grid_best(curve)
     assert res.valid and res.torque == "paper"
-    assert res.active_constraints == ("power_balance",)
+    assert res.active_constraints == ("eta_exceeds_one",)
     assert 1.0 - 1e-4 <= res.objective <= 1.0
-    assert not curve["power_balance"][j - 1]  # the next lower grid pressure has η > 1
+    assert not curve["eta_exceeds_one"][j - 1]  # the next lower grid pressure has η > 1
     assert GRID[j - 1] <= res.P_w_opt <= GRID[j]
     assert res.objective >= best
 
@@ -254,15 +254,15 @@ def test_cli_optimize_pressure(tmp_path, capsys):
 
 
 def test_cli_explains_an_optimum_on_the_power_balance():
-    """An optimum at eta = 1 (torque 'paper', on power_balance) is said to be the model's
+    """An optimum at eta = 1 (torque 'paper', on eta_exceeds_one) is said to be the model's
     ceiling, with the tread reading named; other optima get no such note."""
     from types import SimpleNamespace
 
     from jaxwheel.cli.optimize_pressure import _power_balance_note
 
-    on_paper = _power_balance_note(SimpleNamespace(active_constraints=("power_balance",), torque="paper"))
+    on_paper = _power_balance_note(SimpleNamespace(active_constraints=("eta_exceeds_one",), torque="paper"))
     assert "eta = 1" in on_paper and "--torque tread" in on_paper
-    on_tread = _power_balance_note(SimpleNamespace(active_constraints=("power_balance",), torque="tread"))
+    on_tread = _power_balance_note(SimpleNamespace(active_constraints=("eta_exceeds_one",), torque="tread"))
     assert "eta = 1" in on_tread and "--torque tread" not in on_tread
     assert _power_balance_note(SimpleNamespace(active_constraints=(), torque="paper")) == ""
 

@@ -316,8 +316,8 @@ def _case(p, dp=None, z=None, T=None, eta=None, R_w=0.0, feasible=True, rigid=Fa
         sweep["z_flat"] = sweep["z"] - delta_t
         sweep["R_w"] = np.full(n, R_w)
     flags = {f: np.zeros(n, bool) for f in study.FLAG_FIELDS}
-    flags["static_feasible"][:] = feasible
-    flags["dynamic_found"][:] = True
+    flags["static_equilibrium"][:] = feasible
+    flags["dynamic_equilibrium"][:] = True
     static = {
         "delta_t": delta_t if feasible else np.nan,
         "l_t": 0.01,

@@ -143,7 +143,7 @@ def _check_finite_and_balanced(p, load, slip):
             assert np.all(np.isnan(x[slip < 0])) and np.all(np.asarray(v.braking) == (slip < 0))
             continue
         assert np.all(np.isfinite(x[valid])), (key, np.flatnonzero(~np.isfinite(x) & valid))
-    answered = np.asarray(v.static_feasible & v.dynamic_found)
+    answered = np.asarray(v.static_equilibrium & v.dynamic_equilibrium)
     W = np.asarray(load.W)
     # The dynamic solve's root: F_z = W to 1e-8 relative wherever it is reported.
     rel = np.abs(np.asarray(p.Fz) - W) / W
@@ -179,7 +179,7 @@ def _shear_reverses(theta_f, theta_r, theta_t, delta_t, D, slip) -> bool:
 
 
 def _check_dynamic_flag(p, soil, wheel, load, slip, i, checked):
-    """dynamic_found ⟺ max_θf F_z(θ_f) ≥ W on θ_f ∈ [θ_t, π/2] (independent F_z)."""
+    """dynamic_equilibrium ⟺ max_θf F_z(θ_f) ≥ W on θ_f ∈ [θ_t, π/2] (independent F_z)."""
     s, D, b = _lane_args(soil, wheel, i)
     soil_t = tuple(s[k] for k in ("c", "phi", "k_c", "k_phi", "n", "k"))
     st_ = p.static
@@ -192,7 +192,7 @@ def _check_dynamic_flag(p, soil, wheel, load, slip, i, checked):
     theta_scan = np.arccos(np.clip(1 - (dt + (D / 2 - dt) * x**4) / (D / 2), -1, 1))
     scan = ref.vertical_force_grid(theta_scan, *geo)
     lo, hi = _scan_band(scan, fine.max())
-    found = bool(p.validity.dynamic_found[i])
+    found = bool(p.validity.dynamic_equilibrium[i])
     if not lo <= W <= hi:
         assert found == (fine.max() >= W), (i, found, fine.max(), W)
         checked["dynamic"] += 1
@@ -239,14 +239,14 @@ def test_flexible_wheels(designs):
         in_band = lo <= W <= hi and not r["rigid"]
         if r["margin"] > 1e-6 and not in_band:
             assert bool(v.rigid[i]) == r["rigid"], i
-            assert bool(v.static_feasible[i]) == r["feasible"], (i, r)
+            assert bool(v.static_equilibrium[i]) == r["feasible"], (i, r)
             checked["static"] += 1
         if not r["rigid"] and not bool(v.rigid[i]):
             # max_load: the library's 2 x 128-point scan is a lower bound of the true maximum.
             ml = float(p.static.max_load[i])
             assert r["max_load"] * (1 - 2e-2) <= ml <= r["max_load"] * (1 + 1e-9), (i, ml, r["max_load"])
             no_root = not math.isfinite(r["theta_t"])
-            if not bool(v.static_feasible[i]) and not in_band and no_root:
+            if not bool(v.static_equilibrium[i]) and not in_band and no_root:
                 # The reason text points at max_load: it must explain the flag where there is
                 # no root at all (a root whose static sinkage reaches the axle is infeasible
                 # too: test_static_equilibrium_near_max_load_is_found).
@@ -260,7 +260,7 @@ def test_flexible_wheels(designs):
         cell = (math.pi / 2 - ref.RIGID_CUT) / (STATIC_BAND_POINTS - 1)
         narrow_first = signs.size > 1 and (signs[1] - signs[0]) * (math.pi / 2 - ref.RIGID_CUT) / 4000 < cell
         if (
-            bool(v.static_feasible[i])
+            bool(v.static_equilibrium[i])
             and not bool(v.rigid[i])
             and not math.isnan(r["delta_t"])
             and not narrow_first
@@ -272,7 +272,7 @@ def test_flexible_wheels(designs):
                 assert bool(v.bottomed_out[i]) == (r["delta_t"] > h)
         if bool(v.rigid[i]):
             assert not bool(v.bottomed_out[i])
-        if bool(v.static_feasible[i]):
+        if bool(v.static_equilibrium[i]):
             _check_dynamic_flag(p, soil, wheel, load, slip, i, checked)
     # The draws must exercise the checks, not skip them.
     assert checked["static"] >= BATCH // 2 and checked["dynamic"] >= BATCH // 4, checked
@@ -298,9 +298,9 @@ def test_rigid_wheels(designs):
         W_max = ref.rigid_max_load(s["k_c"], s["k_phi"], s["n"], D, b)
         assert float(p.static.max_load[i]) == pytest.approx(W_max, rel=1e-12)
         if abs(W - W_max) > 1e-9 * W:
-            assert bool(v.static_feasible[i]) == (W < W_max)
+            assert bool(v.static_equilibrium[i]) == (W < W_max)
             checked["static"] += 1
-        if bool(v.static_feasible[i]):
+        if bool(v.static_equilibrium[i]):
             z0 = ref.rigid_sinkage(W, s["k_c"], s["k_phi"], s["n"], D, b)
             assert float(p.static.z0[i]) == pytest.approx(z0, rel=1e-12)
             _check_dynamic_flag(p, soil, wheel, load, slip, i, checked)
@@ -445,7 +445,7 @@ def test_sinkage_rises_with_load(rigid, designs, fractions):
     feasible = np.asarray(p.static.feasible).reshape(shape)
     branch = np.asarray(p.static.rigid).reshape(shape) == rigid
     z = np.asarray(p.z).reshape(shape)
-    answered = np.asarray(p.validity.static_feasible & p.validity.dynamic_found).reshape(shape)
+    answered = np.asarray(p.validity.static_equilibrium & p.validity.dynamic_equilibrium).reshape(shape)
     rows = 0
     for i in range(DESIGNS_PER_ROW):
         m = feasible[i] & branch[i]

@@ -111,8 +111,8 @@ def test_scipy_reference_agrees_on_other_soils(soil_name, kind, opt):
     b = OPTIONS[opt].braking
     assert 0.6 <= float(soil.n) <= 1.3 and float(soil.n) != 1.0
     # Every lane has an answer, in both codes, and the cases are what they claim.
-    assert np.all(ref["static_feasible"]) and np.all(ref["dynamic_found"])
-    assert np.all(np.asarray(out.validity.dynamic_found))
+    assert np.all(ref["static_equilibrium"]) and np.all(ref["dynamic_equilibrium"])
+    assert np.all(np.asarray(out.validity.dynamic_equilibrium))
     rigid = np.asarray(out.static.rigid)
     assert np.all(rigid) if kind == "rigid" else not np.any(rigid)
     z = np.asarray(out.z)

@@ -207,7 +207,7 @@ def test_performance_on_every_soil_is_finite_or_flagged(library_results, name, k
         assert lane.validity.reasons(), "invalid without a reason"
         if not all(math.isfinite(v) for v in values):
             # NaN only where the flags say that no equilibrium exists.
-            assert not (bool(lane.validity.static_feasible) and bool(lane.validity.dynamic_found))
+            assert not (bool(lane.validity.static_equilibrium) and bool(lane.validity.dynamic_equilibrium))
 
 
 def test_seed_soil_cases_are_valid(library_results):

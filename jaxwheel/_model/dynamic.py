@@ -192,8 +192,8 @@ def efficiency_and_flags(DP, T, slip, r) -> tuple[jax.Array, jax.Array, jax.Arra
 def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds, no_power) -> Validity:
     """The lane's validity record (docs/model.md, "Validity flags")."""
     return Validity(
-        static_feasible=static.feasible,
-        dynamic_found=found & static.feasible,  # no dynamic state without a static one
+        static_equilibrium=static.feasible,
+        dynamic_equilibrium=found & static.feasible,  # no dynamic state without a static one
         rigid=static.rigid,
         bottomed_out=static.bottomed_out,
         eta_exceeds_one=eta_exceeds & static.feasible & found,

@@ -31,7 +31,7 @@ def plot_objective(path: Path, curve: dict, res, case: dict) -> None:
     left = np.concatenate([[p[0]], edges])
     right = np.concatenate([edges, [p[-1]]])
     infeasible = ~(curve["static_equilibrium"] & curve["dynamic_equilibrium"])
-    bottomed = ~infeasible & ~curve["bottoming_out"]
+    bottomed = ~infeasible & ~curve["bottomed_out"]
     other = ~ok & ~infeasible & ~bottomed
     fig = Figure(figsize=(7.5, 4.5))
     ax = fig.subplots()

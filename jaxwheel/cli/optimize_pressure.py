@@ -258,10 +258,10 @@ def _print_table(res, case, static, elapsed, grid_cost) -> None:
 
 def _power_balance_note(res) -> str:
     """What an optimum on the power-balance constraint means, said where it is printed."""
-    if "power_balance" not in res.active_constraints:
+    if "eta_exceeds_one" not in res.active_constraints:
         return ""
     text = (
-        "note: the optimum sits on the power_balance constraint: eta = 1 is the largest efficiency "
+        "note: the optimum sits on the eta_exceeds_one constraint: eta = 1 is the largest efficiency "
         "the model may report (eta > 1 would create energy), not a 100 % efficient wheel."
     )
     if res.torque == "paper":

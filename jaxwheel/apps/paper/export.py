@@ -86,7 +86,7 @@ def _sweep_json(case: WheelCase, slips, braking: bool, study: PaperStudy) -> dic
     # Without a static state the per-slip flags describe nothing: null, the note says why.
     d["flags"] = {
         f: [bool(v) for v in fl[f]] if case.solved else None
-        for f in ("dynamic_found", "bottomed_out", "eta_exceeds_one")
+        for f in ("dynamic_equilibrium", "bottomed_out", "eta_exceeds_one")
     }
     d["note"] = sweep_note(case, slips, braking, study.W, study.wheel_params["h"])
     return d

@@ -57,7 +57,7 @@ def sweep_note(case: WheelCase, slips: np.ndarray, braking: bool, W: float, h: f
     if not case.solved:
         return "; ".join(notes)
     flags = case.flags_braking if braking else case.flags
-    lost = ~flags["dynamic_found"]
+    lost = ~flags["dynamic_equilibrium"]
     if lost.any():
         notes.append(f"no dynamic sinkage below the axle at s = {slip_ranges(slips, lost)}: values null")
     eta1 = flags["eta_exceeds_one"]

@@ -73,7 +73,7 @@ def state_text(study: PaperStudy, case: WheelCase) -> str:
         parts.append("rigid (θ_t < 0.5°)")
     else:
         parts.append(f"flexible, θ_t = {s['theta_t_deg']:.2f}°")
-    lost = ~case.flags["dynamic_found"]
+    lost = ~case.flags["dynamic_equilibrium"]
     if lost.any():
         parts.append(f"no dynamic sinkage at s = {slip_ranges(study.slip, lost)}")
     return "; ".join(parts)

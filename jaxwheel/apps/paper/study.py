@@ -42,7 +42,7 @@ SWEEP_FIELDS = {
     "theta_m": "rad",
 }
 #: Per-slip validity flags kept next to the numbers.
-FLAG_FIELDS = ("static_feasible", "dynamic_found", "bottomed_out", "eta_exceeds_one", "braking")
+FLAG_FIELDS = ("static_equilibrium", "dynamic_equilibrium", "bottomed_out", "eta_exceeds_one", "braking")
 
 
 def slip_grid(step: float = 0.05, braking: bool = False) -> tuple[np.ndarray, np.ndarray]:
