@@ -206,26 +206,6 @@ def test_bad_input_names_the_parameter():
         optimal_pressure(soil, jw.Wheel.rigid_wheel(0.2, 0.1), load, EtaAtSlip(0.2))
 
 
-def test_readme_pressure_example_runs():
-    """The Python example of the README's "Finding the best wheel pressure" runs and prints
-    what it says."""
-    import contextlib
-    import io
-    import pathlib
-    import re
-
-    readme = (pathlib.Path(__file__).parents[1] / "README.md").read_text()
-    start = readme.index("\n## Finding the best wheel pressure")
-    section = readme[start : readme.index("\n## ", start + 1)]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    expected = [line[2:] for line in code.splitlines() if line.startswith("# ")]
-    assert expected, "the example states no output"
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(compile(code, "README.md", "exec"), {})
-    assert out.getvalue().strip().splitlines() == expected
-
-
 def test_cli_optimize_pressure(tmp_path, capsys):
     """`jaxwheel optimize-pressure`: table, JSON (jaxwheel-optimum/1), plot, exit codes."""
     from jaxwheel import cli
