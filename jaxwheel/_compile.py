@@ -20,7 +20,7 @@ of its MLIR fusion emitters and LLVM at -O0. On a vmapped value-and-gradient pro
 of the optimiser's kind that cut XLA's compilation from 9.3 s to 5.6 s (it runs in 1.65
 instead of 1.13 ms a call), and on a 10⁴-point sweep from 4.3 s to 2.0 s, but that sweep
 then ran 218 µs a point instead of 40 (``python -m benchmarks.compile_profiles``,
-benchmarks/RESULTS.md, "session 7"). So "latency" is for programs that run few lanes a few times,
+benchmarks/RESULTS.md). So "latency" is for programs that run few lanes a few times,
 where compilation is the whole cost: the optimiser's and the CLI applications'
 programs (``optimize``, ``jaxwheel.apps``). The library's sweeps stay "throughput".
 """

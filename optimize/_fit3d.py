@@ -1,6 +1,6 @@
 """Fit the 3-D model (slip angle, lateral force) to single-wheel rows: :func:`fit_3d`.
 
-One parameter set per wheel for every slip and slip angle (issue 12): the loss is the
+One parameter set per wheel for every slip and slip angle: the loss is the
 mean over the measured quantities of the mean squared residual on the rows the model
 solves, each quantity divided by its variance over the rows (so newtons and metres weigh
 alike), plus a penalty on the fraction of rows the model cannot solve (a step that makes

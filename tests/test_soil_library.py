@@ -175,16 +175,9 @@ def library_results():
     return load, {kind: jw.performance(batch, w, load, 0.2) for kind, w in wheels.items()}
 
 
-# Core defect found by this test (reported to the lead). On the stiff WES clays (n = 0.13,
-# 0.2) the flexible wheel's static sinkage z0 = (P_w / k)^(1/n) is 3.6e-20 m (heavy clay)
-# and 1.3e-13 m (lean clay), at or below the float64 spacing of z ≈ δ_t ≈ 0.013 m (1.7e-18 m).
-# The dynamic solve in θ_f cannot resolve the rut depth z − δ_t: heavy clay comes back
-# valid with F_z = 0 ≠ W (z − δ_t rounds to −3e-19), lean clay valid with |F_z − W| / W =
-# 1.4e-5 (the issue asks 1e-10). strict=True: when the core fixes or flags it, these
-# markers must go.
-# Stiff clays with small n (heavy/lean clay, n <= 0.2) have rut depths ~1e-20 m: these lanes
-# once exposed a precision defect (valid with F_z != W); the dynamic solve now works in the
-# rut depth itself, and the balance is checked below like every other lane.
+# Stiff clays with small n (heavy/lean clay, n <= 0.2) have rut depths ~1e-20 m, below the
+# float64 resolution of z; the dynamic solve works in the rut depth itself, and the balance
+# is checked below like every other lane.
 _LANES = [pytest.param(name, kind, id=f"{name}-{kind}") for kind in ("flexible", "rigid") for name in NAMES]
 
 

@@ -1,4 +1,4 @@
-"""Fit the 3-D model on some slip angles of the CMU data, predict the others (issue 12).
+"""Fit the 3-D model on some slip angles of the CMU data, predict the others.
 
     python docs/scripts/cmu_3d_validation.py [--steps N]
 

@@ -6,7 +6,7 @@ Two implementations, chosen per program (``ModelOptions.trig``, :func:`trig_kind
   about 7 ns an element to run in float64 on XLA's CPU backend;
 * ``"polynomial"``: the functions below, a few dozen fused operations each: sin + cos
   ×4 faster an element, a 10⁴-point sweep ×1.7 faster to run, but twice the compile
-  time of a solve (benchmarks/RESULTS.md, "session 6"), so they pay off only on large
+  time of a solve (benchmarks/RESULTS.md), so they pay off only on large
   batches.
 
 :func:`sin`, :func:`cos` and :func:`tan` read the kind at trace time from a context

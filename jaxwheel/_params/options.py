@@ -19,7 +19,7 @@ TRIG_OPTIONS = ("auto", "xla", "polynomial")
 #: ``trig="auto"``: the one-shot break-even, where the run time the polynomials save
 #: (48 → 29 µs a point in float64) has paid for the compile time they add (11 s for a
 #: sweep program), measured at 5.7·10⁵ points (``python -m benchmarks.trig_compile_cost``,
-#: benchmarks/RESULTS.md, "session 6"). A program run again, or loaded from a
+#: benchmarks/RESULTS.md). A program run again, or loaded from a
 #: compilation cache, is worth ``trig="polynomial"`` at any size.
 POLYNOMIAL_TRIG_POINTS = 500_000
 #: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
@@ -43,10 +43,9 @@ class ModelOptions:
         solver: refinement of the dynamic solve's scan cell: ``"secant"`` (safeguarded
             secant steps, one plain residual evaluation each,
             :func:`jaxwheel.first_root_secant`; the default), ``"newton"`` (safeguarded
-            Newton with the derivative from a JVP, :func:`jaxwheel.first_root_newton`;
-            the default of issue 11's first round) or ``"illinois"`` (bracketed regula falsi,
-            :func:`jaxwheel.first_root`, the solver before issue 11; use it with
-            ``scan_points=32``). docs/model.md, Solvers.
+            Newton with the derivative from a JVP, :func:`jaxwheel.first_root_newton`)
+            or ``"illinois"`` (bracketed regula falsi, :func:`jaxwheel.first_root`; use it
+            with ``scan_points=32``). docs/model.md, Solvers.
         scan_points: points of the dynamic solve's coarse bracket scan before the
             refinement.
         coarse_order: Gauss–Legendre points per section of the dynamic solve's bracket
