@@ -1,4 +1,13 @@
-"""A root and the quantities evaluated at it, differentiated implicitly in one VJP.
+"""Implicit differentiation of a root: the multiplier, and a root with its outputs in one VJP.
+
+At a root x*(a) of g(x, a) = 0 the implicit function theorem gives
+dx*/da = −(∂g/∂x)⁻¹ ∂g/∂a, so a cotangent x̄ of x* becomes the cotangent λ ∂g/∂a of a with
+
+    λ = −x̄ / (∂g/∂x),
+
+:func:`implicit_multiplier`, the one place it is written (the root finders of
+:mod:`jaxwheel._solver.root` use it too), taken as 0 where the root was not found or
+∂g/∂x is zero or not finite; :func:`implicit_cotangent` applies it leaf by leaf.
 
 A solve x*(a) with g(x*, a) = 0 is usually followed by outputs y = h(x*, a) evaluated at
 the root (the dynamic solve: the section forces at the rut depth, of which g = F_z − W
@@ -25,12 +34,38 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 #: ``find(args, options) -> (x, found)``: the root finder (not differentiated).
 Finder = Callable[[Any, Any], tuple[jax.Array, jax.Array]]
 #: ``evaluate(x, args, options) -> (g, outputs)``: the residual g(x, args) (zero at the
 #: root ``find`` returns) and the outputs at x.
 Evaluator = Callable[[jax.Array, Any, Any], tuple[jax.Array, Any]]
+
+
+def implicit_multiplier(x_bar: jax.Array, g_x: jax.Array, found: jax.Array) -> jax.Array:
+    """λ = −x̄ / (∂g/∂x) (module docstring), 0 where ``found`` is False or ∂g/∂x is zero or
+    not finite: such a root contributes no gradient (never a NaN)."""
+    ok = found & (g_x != 0) & jnp.isfinite(g_x)
+    return jnp.where(ok, -x_bar / jnp.where(ok, g_x, 1.0), 0.0)
+
+
+def _float0(t) -> bool:
+    return t.dtype == jax.dtypes.float0
+
+
+def implicit_cotangent(lam: jax.Array, g_args: Any, direct: Any = None) -> Any:
+    """The cotangent of ``args``: ``direct`` + λ ∂g/∂args, leaf by leaf (``direct`` = 0 when
+    omitted). Leaves without a tangent space (boolean flags: float0 cotangents) pass
+    through ``g_args`` unchanged."""
+    if direct is None:
+        return jax.tree_util.tree_map(lambda t: t if _float0(t) else lam * t, g_args)
+    return jax.tree_util.tree_map(lambda d, t: t if _float0(t) else d + lam * t, direct, g_args)
+
+
+def _row(t, i: int):
+    """Row ``i`` of a leaf of a VJP batched over two cotangents (a float0 leaf: its zero)."""
+    return np.zeros(t.shape[1:], jax.dtypes.float0) if _float0(t) else t[i]
 
 
 @functools.partial(jax.custom_vjp, nondiff_argnums=(0, 1, 2))
@@ -63,14 +98,9 @@ def _solve_and_evaluate_bwd(find, evaluate, options, saved, cotangents):
     # (custom_vjp hands the bwd rule instantiated zeros, never symbolic ones.)
     y_rows = jax.tree_util.tree_map(lambda t: jnp.stack([t, jnp.zeros_like(t)]), y_bar)
     xs_bar, as_bar = jax.vmap(vjp_h)((g_rows, y_rows))
-    g_x = xs_bar[1]
-    x_total = x_bar + xs_bar[0]
-    ok = found & (g_x != 0) & jnp.isfinite(g_x)
-    lam = jnp.where(ok, -x_total / jnp.where(ok, g_x, 1.0), 0.0)
-    # Boolean leaves of ``args`` (flags) have float0 cotangents: pass them through.
-    args_bar = jax.tree_util.tree_map(
-        lambda t: t if t.dtype == jax.dtypes.float0 else t[0] + lam * t[1], as_bar
-    )
+    direct, through_g = (jax.tree_util.tree_map(lambda t, i=i: _row(t, i), as_bar) for i in (0, 1))
+    lam = implicit_multiplier(x_bar + xs_bar[0], xs_bar[1], found)  # x̄_tot = x̄ + ȳ·∂h/∂x
+    args_bar = implicit_cotangent(lam, through_g, direct)
     return (args_bar,)
 
 

@@ -1,0 +1,272 @@
+"""Forward root finders: the first root of a scalar residual on a bracket.
+
+A coarse scan of ``scan_points`` points on [lo, hi] finds the first cell where the
+residual g(x, args, options) turns non-negative (the residuals here start negative at
+lo: the soil carries less than the load), and fixed-count steps refine the root inside
+that cell, keeping it bracketed:
+
+* :func:`bracket_and_refine`: Illinois (modified regula falsi) steps. On the smooth
+  residuals here 12 steps reach the root to rounding (bisection would need ~56).
+* :func:`bracket_and_newton`: safeguarded Newton steps (the slope from a JVP), in the
+  first cell on ln(g − g(lo)) against ln(x − lo), where a power law is a straight line.
+* :func:`bracket_and_secant`: the same stages with safeguarded secant steps, one plain
+  evaluation a step (the dynamic solve's default).
+
+The staged finders may run the scan and their first steps on a cheaper residual
+(``coarse`` options, e.g. a lower quadrature order) and polish on the residual itself.
+The cost is the same for every lane of a ``vmap`` (no data-dependent while loop;
+optimistix ``_solver/bisection.py`` for the idea). A lane without a sign change returns
+``found = False`` and the placeholder x = hi, never an exception. Every loop carry
+starts from values derived from the lane's data, so the finders keep the varying-axes
+typing of ``jax.shard_map``.
+
+These functions are not differentiable through their iterations:
+:mod:`jaxwheel._solver.root` wraps them in ``jax.custom_vjp`` with the implicit VJP.
+The residual is a module-level function ``residual(x, args, options)`` that closes over
+no arrays; ``options`` is hashable and static.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+Residual = Callable[[jax.Array, Any, Any], jax.Array]
+
+
+def scan(residual, options, scan_points, lo, hi, args):
+    """The first cell [a, b] of a ``scan_points`` scan of [lo, hi] with g(a) < 0 ≤ g(b)."""
+    t = jnp.asarray(np.linspace(0.0, 1.0, scan_points), dtype=lo.dtype)
+    xs = lo + (hi - lo) * t
+    return first_cell(xs, jax.vmap(lambda x: residual(x, args, options))(xs))
+
+
+def first_cell(xs, gs):
+    """(a, b, g(a), g(b), found): the first cell of a scan (points ``xs``, increasing;
+    residuals ``gs``) with g(a) < 0 ≤ g(b). ``found`` needs a non-negative point and
+    every residual finite."""
+    nonneg = gs >= 0
+    found = jnp.any(nonneg) & jnp.all(jnp.isfinite(gs))
+    first = jnp.argmax(nonneg)  # index of the first g >= 0 (0 when none)
+    # The root lies in [xs[first-1], xs[first]]; if the very first point is already
+    # non-negative the root is lo itself (degenerate bracket).
+    i0 = jnp.maximum(first - 1, 0)
+    return xs[i0], xs[first], gs[i0], gs[first], found
+
+
+def bracket_and_refine(residual, options, scan_points, refine_steps, lo, hi, args):
+    """The scan's first cell refined by ``refine_steps`` Illinois steps: (x, found)."""
+    cell = scan(residual, options, scan_points, lo, hi, args)
+    return refine(residual, options, refine_steps, *cell, hi, args)
+
+
+def refine(residual, options, refine_steps, a, b, ga, gb, found, hi, args):
+    """``refine_steps`` Illinois steps in the cell [a, b]: (x, found), x = hi if not found."""
+
+    def step(_, state):
+        # Illinois (modified regula falsi): keeps the bracket g(a) < 0 <= g(b) and halves
+        # the residual of an end kept twice in a row, which makes it superlinear on a
+        # smooth cell where plain regula falsi would stall at one end.
+        a, b, ga, gb, last = state
+        den = gb - ga
+        x = jnp.where(den > 0, b - gb * (b - a) / jnp.where(den > 0, den, 1.0), 0.5 * (a + b))
+        x = jnp.clip(x, jnp.minimum(a, b), jnp.maximum(a, b))
+        gx = residual(x, args, options)
+        up = gx >= 0
+        new_a = jnp.where(up, a, x)
+        new_ga = jnp.where(up, jnp.where(last == 1, 0.5 * ga, ga), gx)
+        new_b = jnp.where(up, x, b)
+        new_gb = jnp.where(up, gx, jnp.where(last == -1, 0.5 * gb, gb))
+        return new_a, new_b, new_ga, new_gb, jnp.where(up, 1, -1)
+
+    # ``last`` (the end the previous step kept: 1 upper, −1 lower, 0 none yet) starts from
+    # the lane's data, as its later values do (``shard_map``'s varying-axes typing).
+    last = jnp.zeros_like(ga, dtype=int)
+    a, b, ga, gb, _ = jax.lax.fori_loop(0, refine_steps, step, (a, b, ga, gb, last))
+    # (The halved residuals are scaled copies; their sizes still rank the two ends.)
+    x = jnp.where(jnp.abs(ga) < jnp.abs(gb), a, b)
+    return jnp.where(found, x, hi), found
+
+
+def _newton_in_cell(residual, options, steps, a, b, x, lo, g_lo, first_cell, args):
+    """``steps`` safeguarded Newton steps from x in the bracket [a, b]; the estimate.
+
+    Every evaluation narrows the bracket (g < 0: new lower end; g ≥ 0: new upper end); a
+    step that leaves it, or meets a non-positive slope, bisects it instead. In the first
+    cell (``first_cell``: a = lo) the step is Newton on ln(g − g_lo) against ln(x − lo).
+    Returns the last Newton step, or the best evaluated iterate when the last step was
+    a bisection (so a late fallback cannot throw a converged root away).
+    """
+    # Slack of a few ulps for the bracket test: at the root to rounding a Newton step can
+    # land an ulp outside the closed bracket, and must not turn into a bisection there.
+    slack = 4 * jnp.finfo(x.dtype).eps * (jnp.abs(a) + jnp.abs(b))
+
+    def step(_, state):
+        a, b, x, best_x, best_g, _ = state
+        g, dg = jax.jvp(lambda x_: residual(x_, args, options), (x,), (jnp.ones_like(x),))
+        better = jnp.abs(g) < best_g  # False for a NaN g
+        best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
+        up = g >= 0
+        a = jnp.where(up, a, x)
+        b = jnp.where(up, x, b)
+        ok = (dg > 0) & jnp.isfinite(dg) & jnp.isfinite(g)
+        x_lin = x - g / jnp.where(ok, dg, 1.0)
+        # Log-log Newton: ln G = ln(g − g_lo), t = ln(x − lo); dt = −(ln G − ln(−g_lo)) / (d ln G/dt).
+        G = g - g_lo
+        pos = first_cell & ok & (G > 0) & (x > lo)
+        slope = (x - lo) * dg / jnp.where(pos, G, 1.0)
+        dt = -(jnp.log(jnp.where(pos, G, 1.0)) - jnp.log(jnp.where(pos, -g_lo, 1.0))) / slope
+        x_log = lo + (x - lo) * jnp.exp(jnp.clip(dt, -80.0, 80.0))
+        x_new = jnp.where(pos, x_log, x_lin)
+        inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
+        x_next = jnp.where(inside, jnp.clip(x_new, a, b), 0.5 * (a + b))
+        return a, b, x_next, best_x, best_g, inside
+
+    state = (a, b, x, x, jnp.full_like(x, jnp.inf), jnp.ones_like(x, dtype=bool))
+    _, _, x, best_x, best_g, newton = jax.lax.fori_loop(0, steps, step, state)
+    return jnp.where(newton | ~jnp.isfinite(best_g), x, best_x)
+
+
+def bracket_and_newton(
+    residual, options, scan_points, newton_steps, lo, hi, args, coarse=None, coarse_steps=0
+):
+    """The scan's first cell refined by safeguarded Newton steps: (x, found)
+    (:func:`jaxwheel.first_root_newton` is this with the implicit VJP)."""
+    # Two stages when ``coarse`` is given: the scan and ``coarse_steps`` Newton steps on a
+    # cheaper residual (e.g. a lower quadrature order) find the cell and the root of that
+    # residual; ``newton_steps`` steps on the residual itself then polish it, bracketed by
+    # the scan cell widened by 1e-3 of a cell each side (the cheap residual may put a root
+    # next to a scan point on the wrong side of it).
+    cheap = options if coarse is None else coarse
+    a, b, ga, gb, found = scan(residual, cheap, scan_points, lo, hi, args)
+    # In the first cell (a = lo) the residual here grows like a power of (x − lo) from
+    # g(lo) (the loads: F ~ u^m at small rut depth, g(lo) = −W), and the root can lie
+    # decades below b; there Newton runs on log(g − g(lo)) against log(x − lo), where a
+    # power law is a straight line, so one step from b lands next to the root. In the
+    # other cells it is plain Newton in x from the secant point of the cell.
+    g_lo = jnp.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
+    first_cell = (a <= lo) & (ga < 0)
+    den = gb - ga
+    secant = b - gb * (b - a) / jnp.where(den > 0, den, 1.0)
+    x = jnp.clip(jnp.where(first_cell | ~(den > 0), b, secant), a, b)
+    if coarse_steps:
+        x = _newton_in_cell(residual, cheap, coarse_steps, a, b, x, lo, g_lo, first_cell, args)
+    if coarse is not None:
+        pad = 1e-3 * (hi - lo) / (scan_points - 1)
+        a = jnp.where(a > lo, jnp.maximum(a - pad, lo), a)
+        b = jnp.minimum(b + pad, hi)
+    x = _newton_in_cell(residual, options, newton_steps, a, b, x, lo, g_lo, first_cell, args)
+    return jnp.where(found, x, hi), found
+
+
+#: The power of the residual's growth from g(lo) assumed by the first secant step of the
+#: first cell, g − g(lo) ∝ (x − lo)^p (the dynamic solve: F_z ∝ u^m with u ∝ x⁴ and
+#: m ≈ n … n + ½, so p ≈ 4n … 4n + 2, at most ≈ 8.4 in the tested domain n ≤ 1.6). Only
+#: the first step uses it; the next ones take the slope of the log-log line through two
+#: evaluations. Taken from the top of that range: a power above the true one stops short
+#: of the root (harmless), one below it overshoots, possibly to where g − g(lo) is below
+#: rounding (then the bracket is bisected geometrically until it is not).
+FIRST_CELL_POWER = 8.0
+
+
+def _secant_coordinates(x, g, lo, g_lo, log_lane):
+    """(φ, ψ, usable) of the secant steps: (x, g) itself, or, in the first cell
+    (``log_lane``), (ln(x − lo), ln(g − g_lo) − ln(−g_lo)), where a power law from lo is a
+    straight line with its root at ψ = 0; ``usable`` is False where the logarithm of a
+    log lane is undefined (x ≤ lo or g ≤ g_lo)."""
+    G = g - g_lo
+    ok = (x > lo) & (G > 0) & (g_lo < 0)
+    phi = jnp.where(log_lane, jnp.log(jnp.where(ok, x - lo, 1.0)), x)
+    psi = jnp.where(log_lane, jnp.log(jnp.where(ok, G, 1.0)) - jnp.log(jnp.where(ok, -g_lo, 1.0)), g)
+    return phi, psi, ~log_lane | ok
+
+
+def _secant_target(phi, psi, slope, lo, log_lane):
+    """x of the secant (or chord) step φ − ψ / slope, mapped back from log coordinates."""
+    phi_new = phi - psi / slope
+    return jnp.where(log_lane, lo + jnp.exp(jnp.clip(phi_new, -745.0, 80.0)), phi_new)
+
+
+def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, log_lane, args):
+    """``steps`` safeguarded secant steps from x in the bracket [a, b]: plain evaluations.
+
+    Each step evaluates g at x, narrows the bracket with it, and moves to the root of the
+    line through the last two evaluations (``prev`` = (φ, ψ, usable) of the one before; in
+    log coordinates on a first-cell lane, :func:`_secant_coordinates`); without a usable
+    pair it keeps the last slope (a chord step), and a step that leaves the bracket, or a
+    slope that is not positive, bisects the bracket instead (geometrically on a log
+    lane). Superlinear (order 1.6) on a smooth cell, one plain evaluation a step (a
+    Newton step costs a JVP, 2–3 of them).
+    Returns (the next estimate, the last (φ, ψ, usable), the last slope, best iterate).
+    """
+    slack = 4 * jnp.finfo(x.dtype).eps * (jnp.abs(a) + jnp.abs(b))
+
+    def step(_, state):
+        a, b, x, (phi_p, psi_p, use_p), slope, best_x, best_g, _ = state
+        g = residual(x, args, options)
+        better = jnp.abs(g) < best_g  # False for a NaN g
+        best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
+        up = g >= 0
+        a = jnp.where(up, a, x)
+        b = jnp.where(up, x, b)
+        phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
+        d_phi = phi - phi_p
+        # A fresh slope only from points more than a few ulps apart: two iterates at the
+        # root to rounding give a slope of noise, which the next (chord) step would use.
+        apart = jnp.abs(d_phi) > 16 * jnp.finfo(x.dtype).eps * (jnp.abs(phi) + jnp.abs(phi_p))
+        fresh = jnp.where(use & use_p & apart, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
+        slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
+        ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g)
+        x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
+        inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
+        # Bisection: geometric on a log lane once a point below the root is known (the
+        # root may lie decades below b there), arithmetic otherwise.
+        geometric = log_lane & (a > lo)
+        mid = jnp.where(
+            geometric, lo + jnp.sqrt(jnp.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b)
+        )
+        x_next = jnp.where(inside, jnp.clip(x_new, a, b), mid)
+        return a, b, x_next, (phi, psi, use), slope, best_x, best_g, inside
+
+    state = (a, b, x, prev, slope, x, jnp.full_like(x, jnp.inf), jnp.ones_like(x, dtype=bool))
+    _, _, x, prev, slope, best_x, best_g, secant = jax.lax.fori_loop(0, steps, step, state)
+    estimate = jnp.where(secant | ~jnp.isfinite(best_g), x, best_x)
+    return estimate, prev, slope
+
+
+def bracket_and_secant(residual, options, scan_points, steps, lo, hi, args, coarse, coarse_steps):
+    """The scan's first cell refined by safeguarded secant steps: (x, found)
+    (:func:`jaxwheel.first_root_secant` is this with the implicit VJP)."""
+    # The stages of bracket_and_newton with secant steps: the scan and ``coarse_steps``
+    # steps on the cheap residual, then ``steps`` on the residual itself in the scan cell
+    # widened by 1e-3 of a cell; the first of those is a chord step with the cheap
+    # residual's last slope (a secant through one cheap and one exact value would carry
+    # their difference into the slope).
+    cheap = options if coarse is None else coarse
+    a, b, ga, gb, found = scan(residual, cheap, scan_points, lo, hi, args)
+    g_lo = jnp.where(a > lo, 0.0, ga)
+    log_lane = (a <= lo) & (ga < 0)
+    den = gb - ga
+    cell = den > 0
+    # First step: in the first cell from b along the assumed power law; elsewhere the
+    # secant point of the cell (regula falsi), the line through its two ends.
+    phi_b, psi_b, use_b = _secant_coordinates(b, gb, lo, g_lo, log_lane)
+    slope0 = jnp.where(log_lane, FIRST_CELL_POWER, jnp.where(cell, den / jnp.where(b > a, b - a, 1.0), 1.0))
+    x = jnp.where(cell & use_b, _secant_target(phi_b, psi_b, slope0, lo, log_lane), b)
+    x = jnp.clip(jnp.where(jnp.isfinite(x), x, b), a, b)
+    prev = (phi_b, psi_b, use_b & cell)
+    if coarse_steps:
+        x, prev, slope0 = _secant_in_cell(
+            residual, cheap, coarse_steps, a, b, x, prev, slope0, lo, g_lo, log_lane, args
+        )
+    if coarse is not None:
+        pad = 1e-3 * (hi - lo) / (scan_points - 1)
+        a = jnp.where(a > lo, jnp.maximum(a - pad, lo), a)
+        b = jnp.minimum(b + pad, hi)
+        prev = (prev[0], prev[1], jnp.zeros_like(prev[2]))  # a cheap value: chord first
+    x, _, _ = _secant_in_cell(residual, options, steps, a, b, x, prev, slope0, lo, g_lo, log_lane, args)
+    return jnp.where(found, x, hi), found
