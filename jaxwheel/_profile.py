@@ -36,7 +36,7 @@ from ._model.stress import (
     section_stress,
     shear_stress,
 )
-from ._numerics.trig import follows_options
+from ._numerics.trig import functions
 from ._params.load import Load
 from ._params.options import DEFAULT_OPTIONS, ModelOptions
 from ._params.soil import Soil
@@ -101,7 +101,6 @@ def _sample(pieces: list[tuple[int, float, float]], n_points: int) -> tuple[np.n
 
 
 @jit(static_argnames=("options",), profile="latency")  # one case: compilation is the cost
-@follows_options
 def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     """σ, τ, j at angles θ with section codes (see :data:`SECTION_NAMES`)."""
     g = contact_geometry(z_flat, soil, wheel, static, slip)
@@ -109,7 +108,7 @@ def _profile_values(theta, code, z_flat, soil, wheel, static, slip, options):
     for c in range(len(SECTION_NAMES)):
         sig_c, j_c = section_stress(c, theta, g, soil, wheel, options)
         sigma, j = jnp.where(code == c, sig_c, sigma), jnp.where(code == c, j_c, j)
-    return sigma, shear_stress(sigma, j, soil), j
+    return sigma, shear_stress(sigma, j, soil, functions(options.trig)), j
 
 
 def _geometry_and_limits(z_flat, soil, wheel, static, slip):

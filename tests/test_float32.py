@@ -20,6 +20,7 @@ import jaxwheel as jw
 from benchmarks.float32_accuracy import differences
 from jaxwheel._model.static import arc_bracket
 from jaxwheel._model.stress import _h_minus_sin
+from jaxwheel._numerics.trig import XLA
 
 TOL = 1e-5
 #: Bottomed-out lanes (δ_t > h, flagged invalid): the documented looser bound of DP and T.
@@ -128,5 +129,5 @@ def test_h_minus_sin_to_rounding():
         for dtype, tol in ((np.float64, 4e-16), (np.float32, 3e-7)):
             x = Decimal(float(dtype(h)))
             ref = x - sin(x)
-            got = Decimal(float(_h_minus_sin(dtype(h))))
+            got = Decimal(float(_h_minus_sin(dtype(h), XLA)))
             assert abs(got - ref) <= Decimal(tol) * abs(ref), (h, dtype, got, ref)

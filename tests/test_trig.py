@@ -97,33 +97,38 @@ def _primitive_counts(closed_jaxpr) -> collections.Counter:
     return counts
 
 
-def test_kind_is_read_at_trace_time_and_restored():
-    # A fresh function per trace: JAX caches the trace of one function object (the
-    # choice is part of a program's identity only through the static options).
-    assert _trig.current_kind() == "xla"
-    assert _primitive_counts(jax.make_jaxpr(lambda x: _trig.sin(x))(1.0))["sin"] == 1
-    with _trig.trig_kind("polynomial"):
-        inner = _primitive_counts(jax.make_jaxpr(lambda x: _trig.sin(x))(1.0))
-        with _trig.trig_kind("auto"):  # "auto" keeps the enclosing choice
-            assert _trig.current_kind() == "polynomial"
-    assert inner["sin"] == 0 and inner["custom_jvp_call"] == 1
-    assert _trig.current_kind() == "xla"
+def test_functions_name_the_kernels_of_each_kind():
+    # No trace-time state: the kind maps to its functions, and a trace holds what it calls.
+    assert _trig.functions("xla") is _trig.XLA and _trig.functions("auto") is _trig.XLA
+    assert _trig.functions("polynomial") is _trig.POLYNOMIAL
+    xla = _primitive_counts(jax.make_jaxpr(_trig.XLA.sin)(1.0))
+    poly = _primitive_counts(jax.make_jaxpr(_trig.POLYNOMIAL.sin)(1.0))
+    assert xla["sin"] == 1 and xla["custom_jvp_call"] == 0
+    assert poly["sin"] == 0 and poly["custom_jvp_call"] == 1
     with pytest.raises(ValueError, match="trig kind = 'fast'"):
-        with _trig.trig_kind("fast"):
-            pass
+        _trig.functions("fast")
     with pytest.raises(ValueError, match="ModelOptions.trig = 'fast'"):
         jw.ModelOptions(trig="fast")
 
 
-def test_solve_dynamic_traces_the_kind_its_options_name():
+@pytest.mark.parametrize("lateral", ["none", "ishigami"])
+def test_solves_and_their_gradients_trace_the_kind_their_options_name(lateral):
+    """The static and dynamic solves (the 3-D model with bulldozing too), forward and
+    backward: the custom VJPs' backward passes trace with the solve's own options, so a
+    polynomial program holds no XLA sin, cos or tan, and "auto" in a per-lane call is XLA's."""
     soil, wheels, load = jw.paper_case()
-    st = jw.solve_static(soil, wheels[2], load)
     counts = {}
-    for kind in ("xla", "polynomial"):
-        o = jw.ModelOptions(trig=kind)
-        jaxpr = jax.make_jaxpr(lambda s, o=o: jw.solve_dynamic(soil, wheels[2], load, st, s, o).DP)(0.3)
-        counts[kind] = _primitive_counts(jaxpr)
-    assert counts["xla"]["sin"] > 50 and counts["xla"]["custom_jvp_call"] == 0
+    for kind in ("xla", "polynomial", "auto"):
+        o = jw.ModelOptions(trig=kind, lateral=lateral, bulldozing=lateral != "none")
+
+        def dp(p_w, o=o):
+            w = wheels[2].replace(P_w=p_w)
+            st = jw.solve_static(soil, w, load, o)
+            return jw.solve_dynamic(soil, w, load, st, 0.3, o, slip_angle=0.1).DP
+
+        counts[kind] = _primitive_counts(jax.make_jaxpr(jax.grad(dp))(5000.0))
+    for kind in ("xla", "auto"):
+        assert counts[kind]["sin"] > 50 and counts[kind]["custom_jvp_call"] == 0
     assert sum(counts["polynomial"][p] for p in ("sin", "cos", "tan")) == 0
     assert counts["polynomial"]["custom_jvp_call"] > 50
 

@@ -27,7 +27,7 @@ import jax.numpy as jnp
 
 from .._numerics.quadrature import section_nodes
 from .._numerics.safe import safe_pow, shear_mobilisation
-from .._numerics.trig import cos, sin, tan
+from .._numerics.trig import TrigFunctions, functions
 from .._params.options import ModelOptions
 from .._params.soil import Soil
 from .._params.wheel import Wheel
@@ -35,11 +35,12 @@ from .grousers import shear_radius
 from .stress import ContactGeometry
 
 
-def bulldozing_coefficients(phi: jax.Array) -> tuple[jax.Array, jax.Array]:
-    """(D_1, D_2) [-] of Hegedus' bulldozing resistance."""
+def bulldozing_coefficients(phi: jax.Array, trig: TrigFunctions) -> tuple[jax.Array, jax.Array]:
+    """(D_1, D_2) [-] of Hegedus' bulldozing resistance (``trig``: the program's tan,
+    :func:`jaxwheel._numerics.trig.functions`)."""
     x_c = math.pi / 4 - phi / 2
-    cot_x = 1.0 / tan(x_c)
-    return cot_x + tan(x_c + phi), cot_x + cot_x**2 * tan(phi)
+    cot_x = 1.0 / trig.tan(x_c)
+    return cot_x + trig.tan(x_c + phi), cot_x + cot_x**2 * trig.tan(phi)
 
 
 def bulldozing_force(
@@ -47,12 +48,13 @@ def bulldozing_force(
 ) -> tuple[jax.Array, jax.Array]:
     """(F_u [N], M_u [N·m]) of the side wall; ``c_y`` is the lateral slide rate (see
     :func:`jaxwheel._model.lateral.slip_kinematics`)."""
+    trig = functions(options.trig)
     r = wheel.r
     theta, w = section_nodes(g.theta_rear, g.theta_f, options.quad_order)
-    h = r * 2.0 * sin(0.5 * (g.theta_f + theta)) * sin(0.5 * (g.theta_f - theta))
+    h = r * 2.0 * trig.sin(0.5 * (g.theta_f + theta)) * trig.sin(0.5 * (g.theta_f - theta))
     h = safe_pow(h, 1.0)  # depth ≥ 0
-    d1, d2 = bulldozing_coefficients(soil.phi)
+    d1, d2 = bulldozing_coefficients(soil.phi, trig)
     r_b = d1 * (soil.c * h + d2 * soil.gamma * h**2 / 2.0)
     m = shear_mobilisation(shear_radius(wheel) * c_y * (g.theta_f - theta), soil.k)  # j_y of the rim
-    dens = r_b * (r - h * cos(theta)) * m
-    return jnp.sum(w * dens), jnp.sum(w * dens * r * sin(theta))
+    dens = r_b * (r - h * trig.cos(theta)) * m
+    return jnp.sum(w * dens), jnp.sum(w * dens * r * trig.sin(theta))

@@ -23,7 +23,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from .._numerics.trig import follows_options
+from .._numerics.trig import functions
 from .._outcomes import Validity
 from .._params.load import Load
 from .._params.options import DEFAULT_OPTIONS, ModelOptions
@@ -206,7 +206,6 @@ def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds, no_power) 
     )
 
 
-@follows_options
 def solve_dynamic(
     soil: Soil,
     wheel: Wheel,
@@ -249,7 +248,7 @@ def solve_dynamic(
     _, found, (g, sec, Fy, Mz) = solve_and_evaluate(_solve_rut_variable, _contact_state, options, args)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
     found = found & (jnp.abs(sec.Fz - load.W) <= balance_tol)
-    R_w = flexing_resistance(wheel, static.theta_t, static.delta_t)
+    R_w = flexing_resistance(wheel, static.theta_t, static.delta_t, functions(options.trig))
     R = total_resistance(sec.R_c, R_w)
     DP = drawbar_pull(sec.H, R)
     T = sec.T

@@ -31,7 +31,7 @@ import numpy as np
 
 from .._numerics.quadrature import gauss_legendre
 from .._numerics.safe import safe_div
-from .._numerics.trig import cos, follows_options, sin, tan
+from .._numerics.trig import TrigFunctions, functions
 from .._params.options import ModelOptions
 from .._params.soil import Soil
 from .._params.wheel import Wheel
@@ -112,18 +112,19 @@ def _row_blocks(rows):
     return blocks
 
 
-def seed_shear(on_flat, theta, sigma, j, soil):
+def seed_shear(on_flat, theta, sigma, j, soil, trig):
     """The seed model's shear stress at the nodes: (τ,) (eq 10)."""
-    return (shear_stress(sigma, j, soil),)
+    return (shear_stress(sigma, j, soil, trig),)
 
 
 def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_only=False) -> dict:
     """The stress integrals over the quadrature rows, cut at the zeros of j(θ) of rates
     (α, β) (:mod:`jaxwheel._model.rows`), each row with its own ``quad_order``-point rule.
 
-    ``shear(on_flat, θ, σ, j, soil)`` gives the shear stresses at the nodes of the arcs
-    (``on_flat`` False) or of the flat: (τ,) for the seed model, (τ_x, τ_y) for the 3-D
-    wheel, whose τ_y adds the lateral integrals. σ is :func:`arc_normal_stress` on the
+    ``shear(on_flat, θ, σ, j, soil, trig)`` gives the shear stresses at the nodes of the
+    arcs (``on_flat`` False) or of the flat (``trig``: the sin, cos, tan of ``options.trig``,
+    :func:`jaxwheel._numerics.trig.functions`): (τ,) for the seed model, (τ_x, τ_y) for the
+    3-D wheel, whose τ_y adds the lateral integrals. σ is :func:`arc_normal_stress` on the
     arcs (both laws of eq 5 in one formula) and σ_t on the flat; j is eq 11 on the arcs
     and eq 12 on the flat. Rows of one kind and order are one block of shape
     (rows, order) (:func:`_block_nodes`), so the traced graph has one stress chain per
@@ -138,7 +139,8 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_o
     ∫(τ sinθ + σ cosθ) and σ_t; the flat's shear (which has no vertical component) and
     the other integrals are skipped. The sums it keeps are the same operations.
     """
-    rows = quadrature_rows(g, wheel, rates, options.quad_order)
+    trig = functions(options.trig)
+    rows = quadrature_rows(g, wheel, rates, options.quad_order, trig)
     dtype = jnp.result_type(g.theta_f)
     sig_t = sigma_flat(g, soil, wheel)  # uniform over the flat
     zero = jnp.zeros_like(sig_t)
@@ -153,18 +155,19 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_o
         if on_flat:
             # x = (r − δ_t) tanθ, dx = (r − δ_t)/cos²θ dθ; σ_t uniform.
             _, j = section_stress(FLAT, theta, g, soil, wheel, options)
-            taus = shear(True, theta, jnp.broadcast_to(sig_t, theta.shape), j, soil)
-            sec2 = w / cos(theta) ** 2
+            taus = shear(True, theta, jnp.broadcast_to(sig_t, theta.shape), j, soil, trig)
+            sec2 = w / trig.cos(theta) ** 2
             flat_shear = flat_shear + jnp.sum(sec2 * taus[0])
             if len(taus) > 1:  # lateral shear (3-D wheel)
                 lat["flat_fy"] = lat["flat_fy"] + jnp.sum(sec2 * taus[1])
-                lat["flat_mz"] = lat["flat_mz"] + jnp.sum(sec2 * taus[1] * tan(theta))
+                lat["flat_mz"] = lat["flat_mz"] + jnp.sum(sec2 * taus[1] * trig.tan(theta))
             continue
         coeffs = [arc_stress_coefficients(row[0], g) for row in block]
         centre, scale = (jnp.stack([c[i] for c in coeffs])[:, None] for i in (0, 1))
-        sigma = arc_normal_stress(theta, centre, scale, g, soil, wheel)
-        taus = shear(False, theta, sigma, shear_displacement_arc(theta, g, wheel, options), soil)
-        s, c = sin(theta), cos(theta)
+        sigma = arc_normal_stress(theta, centre, scale, g, soil, wheel, trig)
+        j = shear_displacement_arc(theta, g, wheel, options)
+        taus = shear(False, theta, sigma, j, soil, trig)
+        s, c = trig.sin(theta), trig.cos(theta)
         rear = np.array([row[0] == REAR_ARC for row in block])
         integrands = (taus[0] * s + sigma * c, taus[0] * c, sigma * s, taus[0])
         for key, f in zip(keys, integrands[: len(keys)], strict=True):
@@ -207,7 +210,6 @@ def assemble_sections(sums: dict, g: ContactGeometry, wheel: Wheel, options: Mod
     )
 
 
-@follows_options
 def vertical_force(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions) -> jax.Array:
     """F_z [N] (eq 13), the residual of the dynamic solve: :func:`section_forces`' F_z
     (front + flat + rear, the same sums) without the integrals F_z does not need."""
@@ -222,18 +224,20 @@ def normal_force(sums: dict, g: ContactGeometry, wheel: Wheel) -> jax.Array:
     return r * b * sums["fz_front"] + sums["sig_t"] * b * g.l_t + r * b * sums["fz_rear"]
 
 
-@follows_options
 def section_forces(g: ContactGeometry, soil: Soil, wheel: Wheel, options: ModelOptions) -> SectionForces:
     """All stress integrals of eqs 13–15 and 19, by section (the seed model's j, eq 11–12)."""
     sums = contact_integrals(g, soil, wheel, options, shear_rates(g.slip, options))
     return assemble_sections(sums, g, wheel, options)
 
 
-def flexing_resistance(wheel: Wheel, theta_t: jax.Array, delta_t: jax.Array) -> jax.Array:
-    """R_w [N] (eq 16, Wong's form; θ_t in degrees where printed so, 0 for rigid)."""
+def flexing_resistance(
+    wheel: Wheel, theta_t: jax.Array, delta_t: jax.Array, trig: TrigFunctions
+) -> jax.Array:
+    """R_w [N] (eq 16, Wong's form; θ_t in degrees where printed so, 0 for rigid); ``trig``:
+    the program's sin (:func:`jaxwheel._numerics.trig.functions`)."""
     theta_deg = theta_t * (180.0 / math.pi)
     eps = 1.0 - jnp.exp(-wheel.k_e * delta_t / wheel.h)
-    num = 3.581 * wheel.b * wheel.D**2 * wheel.P_w * eps * (0.0349 * theta_deg - sin(2.0 * theta_t))
+    num = 3.581 * wheel.b * wheel.D**2 * wheel.P_w * eps * (0.0349 * theta_deg - trig.sin(2.0 * theta_t))
     den = theta_deg * (wheel.D - 2.0 * delta_t)
     if wheel.rigid:
         return jnp.zeros_like(theta_t)

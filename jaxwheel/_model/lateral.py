@@ -38,7 +38,7 @@ import jax
 import jax.numpy as jnp
 
 from .._numerics.safe import shear_mobilisation
-from .._numerics.trig import cos, follows_options, sin, tan
+from .._numerics.trig import TrigFunctions, functions
 from .._params.options import ModelOptions
 from .._params.soil import Soil
 from .._params.wheel import Wheel
@@ -65,8 +65,9 @@ class LateralForces:
 
 def slip_kinematics(slip: jax.Array, beta: jax.Array, options: ModelOptions):
     """(a, c_x, c_y) of the wheel-frame shear displacement (module docstring)."""
+    trig = functions(options.trig)
     one = jnp.ones_like(slip)
-    cb, sb = cos(beta), sin(beta)
+    cb, sb = trig.cos(beta), trig.sin(beta)
     drive = (one, (1.0 - slip) * cb, (1.0 - slip) * sb)
     if options.braking == "paper":
         return drive
@@ -74,28 +75,33 @@ def slip_kinematics(slip: jax.Array, beta: jax.Array, options: ModelOptions):
     return tuple(jnp.where(slip < 0, b, d) for b, d in zip(brake, drive, strict=True))
 
 
-def displacement_arc(theta, g: ContactGeometry, wheel: Wheel, kin) -> tuple[jax.Array, jax.Array]:
-    """(j_x, j_y) [m] on the arcs (r: the shear radius r_s of :mod:`jaxwheel._model.grousers`)."""
+def displacement_arc(
+    theta, g: ContactGeometry, wheel: Wheel, kin, trig: TrigFunctions
+) -> tuple[jax.Array, jax.Array]:
+    """(j_x, j_y) [m] on the arcs (r: the shear radius r_s of :mod:`jaxwheel._model.grousers`;
+    ``trig``: the program's sin, :func:`jaxwheel._numerics.trig.functions`)."""
     a, c_x, c_y = kin
     d_theta = g.theta_f - theta
     r_s = shear_radius(wheel)
     return (
-        r_s * (a * d_theta - c_x * (sin(g.theta_f) - sin(theta))),
+        r_s * (a * d_theta - c_x * (trig.sin(g.theta_f) - trig.sin(theta))),
         r_s * c_y * d_theta,
     )
 
 
-def displacement_flat(theta, g: ContactGeometry, wheel: Wheel, kin) -> tuple[jax.Array, jax.Array]:
+def displacement_flat(
+    theta, g: ContactGeometry, wheel: Wheel, kin, trig: TrigFunctions
+) -> tuple[jax.Array, jax.Array]:
     """(j_x, j_y) [m] on the flat section: the arc's value at θ_t plus the slide along it."""
     a, c_x, c_y = kin
-    jx_t, jy_t = displacement_arc(g.theta_t, g, wheel, kin)
-    d = wheel.r * sin(g.theta_t) - (wheel.r - g.delta_t) * tan(theta)
+    jx_t, jy_t = displacement_arc(g.theta_t, g, wheel, kin, trig)
+    d = wheel.r * trig.sin(g.theta_t) - (wheel.r - g.delta_t) * trig.tan(theta)
     return jx_t + (a - c_x) * d, jy_t + c_y * d
 
 
 def shear_stresses(sigma, j_x, j_y, soil: Soil, options: ModelOptions) -> tuple[jax.Array, jax.Array]:
     """(τ_x, τ_y) [Pa] by the law ``options.lateral`` (module docstring)."""
-    tau_max = soil.c + sigma * tan(soil.phi)
+    tau_max = soil.c + sigma * functions(options.trig).tan(soil.phi)
     if options.lateral == "isotropic":
         jn2 = j_x**2 + j_y**2
         pos = jn2 > 0
@@ -109,14 +115,13 @@ def _shear_3d(g: ContactGeometry, wheel: Wheel, kin, options: ModelOptions):
     """The 3-D model's shear for :func:`jaxwheel._model.forces.contact_integrals`: (τ_x, τ_y)
     from the displacements at slip kinematics ``kin`` (the seed model's j is unused)."""
 
-    def shear(on_flat, theta, sigma, _j_seed, soil):
+    def shear(on_flat, theta, sigma, _j_seed, soil, trig):
         disp = displacement_flat if on_flat else displacement_arc
-        return shear_stresses(sigma, *disp(theta, g, wheel, kin), soil, options)
+        return shear_stresses(sigma, *disp(theta, g, wheel, kin, trig), soil, options)
 
     return shear
 
 
-@follows_options
 def lateral_forces(
     g: ContactGeometry, soil: Soil, wheel: Wheel, beta: jax.Array, options: ModelOptions
 ) -> LateralForces:
@@ -138,7 +143,6 @@ def lateral_forces(
     )
 
 
-@follows_options
 def lateral_vertical_force(
     g: ContactGeometry, soil: Soil, wheel: Wheel, beta: jax.Array, options: ModelOptions
 ) -> jax.Array:

@@ -37,7 +37,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from .._numerics.trig import cos, sin, tan
+from .._numerics.trig import TrigFunctions
 from .._params.options import ModelOptions
 from .._params.wheel import Wheel
 from .grousers import shear_radius
@@ -64,11 +64,11 @@ def shear_rates(slip: jax.Array, options: ModelOptions) -> tuple[jax.Array, jax.
     return one, 1.0 - slip
 
 
-def _j_arc_over_r(theta, g: ContactGeometry, rates):
+def _j_arc_over_r(theta, g: ContactGeometry, rates, trig: TrigFunctions):
     """j_arc / r_s (eq 11), with sin θ_f − sin θ free of cancellation."""
     alpha, beta = rates
     tf = g.theta_f
-    return alpha * (tf - theta) - beta * 2.0 * cos(0.5 * (tf + theta)) * sin(0.5 * (tf - theta))
+    return alpha * (tf - theta) - beta * 2.0 * trig.cos(0.5 * (tf + theta)) * trig.sin(0.5 * (tf - theta))
 
 
 def _newton(f, slope, start, lo, hi, sign):
@@ -83,7 +83,7 @@ def _newton(f, slope, start, lo, hi, sign):
     return jax.lax.fori_loop(0, NEWTON_STEPS, step, start)
 
 
-def front_shear_reversal(g: ContactGeometry, rates) -> tuple[jax.Array, jax.Array]:
+def front_shear_reversal(g: ContactGeometry, rates, trig: TrigFunctions) -> tuple[jax.Array, jax.Array]:
     """Angle θ_j ∈ (θ_t, θ_f) where j (eq 11) changes sign on the front arc, and a flag.
 
     j/r_s is concave on θ > 0 and vanishes at θ_f, so it changes sign inside the arc
@@ -95,14 +95,14 @@ def front_shear_reversal(g: ContactGeometry, rates) -> tuple[jax.Array, jax.Arra
     tf, tt = g.theta_f, g.theta_t
 
     def f(th):
-        return _j_arc_over_r(th, g, rates)
+        return _j_arc_over_r(th, g, rates, trig)
 
-    reverses = (beta > alpha) & (alpha > beta * cos(tf)) & (f(tt) < 0) & (tf > tt)
-    theta_j = _newton(f, lambda th: beta * cos(th) - alpha, tt, tt, tf, 1.0)
+    reverses = (beta > alpha) & (alpha > beta * trig.cos(tf)) & (f(tt) < 0) & (tf > tt)
+    theta_j = _newton(f, lambda th: beta * trig.cos(th) - alpha, tt, tt, tf, 1.0)
     return jnp.where(reverses, theta_j, tf), reverses
 
 
-def rear_shear_reversals(g: ContactGeometry, rates) -> tuple[jax.Array, jax.Array]:
+def rear_shear_reversals(g: ContactGeometry, rates, trig: TrigFunctions) -> tuple[jax.Array, jax.Array]:
     """Cuts q₁ ≤ q₂ of the rear arc [θ_r', −θ_t] at the zeros of j (eq 11) there.
 
     j/r_s is convex on θ < 0 with its minimum at θ_min = −acos(α/β) (clipped to the arc;
@@ -118,20 +118,20 @@ def rear_shear_reversals(g: ContactGeometry, rates) -> tuple[jax.Array, jax.Arra
     t_min = jnp.clip(-jnp.arccos(ratio), lo, hi)  # (no arccos at 1: finite gradients driving)
 
     def f(th):
-        return _j_arc_over_r(th, g, rates)
+        return _j_arc_over_r(th, g, rates, trig)
 
     f_min = f(t_min)
     falls = brakes & (f(lo) > 0) & (f_min < 0)
     rises = brakes & (f(hi) > 0) & (f_min < 0)
     ends = jnp.stack([lo, hi])
     bounds = (jnp.stack([lo, t_min]), jnp.stack([t_min, hi]))
-    zeros = _newton(f, lambda th: beta * cos(th) - alpha, ends, *bounds, jnp.array([-1.0, 1.0]))
+    zeros = _newton(f, lambda th: beta * trig.cos(th) - alpha, ends, *bounds, jnp.array([-1.0, 1.0]))
     q1 = jnp.where(falls, zeros[0], jnp.where(rises, zeros[1], hi))
     q2 = jnp.where(falls & rises, zeros[1], hi)
     return q1, q2
 
 
-def flat_shear_reversal(g: ContactGeometry, wheel: Wheel, rates) -> jax.Array:
+def flat_shear_reversal(g: ContactGeometry, wheel: Wheel, rates, trig: TrigFunctions) -> jax.Array:
     """θ₀ ∈ [−θ_t, θ_t] where j (eq 12) changes sign on the flat section (closed form).
 
     j_flat = j_t + m (r sin θ_t − (r − δ_t) tan θ), m = α − β, is monotone in tan θ
@@ -142,10 +142,10 @@ def flat_shear_reversal(g: ContactGeometry, wheel: Wheel, rates) -> jax.Array:
     alpha, beta = rates
     r, tt = wheel.r, g.theta_t
     m = alpha - beta
-    j_t = shear_radius(wheel) * _j_arc_over_r(tt, g, rates)  # eq 11 at θ_t
+    j_t = shear_radius(wheel) * _j_arc_over_r(tt, g, rates, trig)  # eq 11 at θ_t
     lever = r - g.delta_t
-    reverses = (m < 0) & (j_t > 0) & (j_t + m * (r * sin(tt) + lever * tan(tt)) < 0)
-    theta_0 = jnp.arctan((j_t + m * r * sin(tt)) / jnp.where(reverses, m * lever, 1.0))
+    reverses = (m < 0) & (j_t > 0) & (j_t + m * (r * trig.sin(tt) + lever * trig.tan(tt)) < 0)
+    theta_0 = jnp.arctan((j_t + m * r * trig.sin(tt)) / jnp.where(reverses, m * lever, 1.0))
     return jnp.where(reverses, jnp.clip(theta_0, -tt, tt), tt)
 
 
@@ -161,7 +161,9 @@ def reversal_order(order: int) -> int:
     return max(4, order // 3)
 
 
-def quadrature_rows(g: ContactGeometry, wheel: Wheel, rates, order: int) -> tuple[Row, ...]:
+def quadrature_rows(
+    g: ContactGeometry, wheel: Wheel, rates, order: int, trig: TrigFunctions
+) -> tuple[Row, ...]:
     """The quadrature rows, in θ order (module docstring): the one row table of the force
     integrals, the 3-D path and the stress profile.
 
@@ -170,14 +172,15 @@ def quadrature_rows(g: ContactGeometry, wheel: Wheel, rates, order: int) -> tupl
     has (the first of each section and both front rows beyond θ_m') take ``order``
     points, so without a reversal the rule is the uncut one; the arc rows only a
     reversal opens take :func:`reversal_order` points (the flat's second row, which the
-    dynamic residual F_z does not need, keeps ``order``).
+    dynamic residual F_z does not need, keeps ``order``). ``trig``: the program's sin, cos,
+    tan (:func:`jaxwheel._numerics.trig.functions`).
     """
     limits = {code: (lo, hi) for code, lo, hi in contact_sections(g)}
     rear_lo, rear_hi = limits[REAR_ARC]
     tt, tm, tf = g.theta_t, g.theta_m_front, g.theta_f
-    q1, q2 = rear_shear_reversals(g, rates)
-    theta_0 = flat_shear_reversal(g, wheel, rates)
-    theta_j, reverses = front_shear_reversal(g, rates)
+    q1, q2 = rear_shear_reversals(g, rates, trig)
+    theta_0 = flat_shear_reversal(g, wheel, rates, trig)
+    theta_j, reverses = front_shear_reversal(g, rates, trig)
     cut = jnp.where(reverses, theta_j, 0.5 * (tm + tf))
     c1, c2 = jnp.minimum(cut, tm), jnp.maximum(cut, tm)
     low = reversal_order(order)

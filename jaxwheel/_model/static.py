@@ -33,7 +33,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._numerics.safe import safe_div, safe_pow, safe_sqrt
-from .._numerics.trig import follows_options, sin
+from .._numerics.trig import XLA, TrigFunctions, functions
 from .._params.load import Load
 from .._params.options import DEFAULT_OPTIONS, ModelOptions
 from .._params.soil import Soil
@@ -100,15 +100,18 @@ def flat_length_scale(wheel: Wheel, l_t: jax.Array) -> jax.Array:
     return jnp.minimum(l_t, wheel.b)
 
 
-def flat_patch(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> tuple[jax.Array, jax.Array, jax.Array]:
-    """δ_t, l_t and z0 [m] of a flat section of half-angle θ_t [rad] (eqs 3, 4).
+def flat_patch(
+    theta_t: jax.Array, soil: Soil, wheel: Wheel, trig: TrigFunctions
+) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """δ_t, l_t and z0 [m] of a flat section of half-angle θ_t [rad] (eqs 3, 4), with the
+    program's sin ``trig`` (:func:`jaxwheel._numerics.trig.functions`).
 
     δ_t = r(1 − cos θ_t) = 2r sin²(θ_t/2) (no cancellation at small θ_t),
     l_t = 2r sin θ_t, z0 = (P_w / (k_c/L + k_φ))^{1/n} with L = min(l_t, b).
     """
     r = wheel.r
-    delta_t = 2.0 * r * sin(0.5 * theta_t) ** 2
-    l_t = 2.0 * r * sin(theta_t)
+    delta_t = 2.0 * r * trig.sin(0.5 * theta_t) ** 2
+    l_t = 2.0 * r * trig.sin(theta_t)
     L = flat_length_scale(wheel, l_t)
     z0 = safe_pow(safe_div(wheel.P_w, bekker_modulus(soil, L)), 1.0 / soil.n)
     return delta_t, l_t, z0
@@ -132,9 +135,11 @@ def arc_bracket(z0: jax.Array, delta: jax.Array, n: jax.Array) -> jax.Array:
     return safe_div(z0 * inner, 3.0 * s)
 
 
-def static_load(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> jax.Array:
-    """F_z0 [N] at deflection angle θ_t [rad] (eqs 1–4). θ_t must be > 0."""
-    delta, l_t, z0 = flat_patch(theta_t, soil, wheel)
+def static_load(theta_t: jax.Array, soil: Soil, wheel: Wheel, trig: TrigFunctions = XLA) -> jax.Array:
+    """F_z0 [N] at deflection angle θ_t [rad] (eqs 1–4). θ_t must be > 0. ``trig``: the
+    sin of the program (:func:`jaxwheel._numerics.trig.functions`; XLA's when omitted, as
+    for a call on its own)."""
+    delta, l_t, z0 = flat_patch(theta_t, soil, wheel, trig)
     n = soil.n
     zd = z0 + delta
     bracket = arc_bracket(z0, delta, n)
@@ -144,7 +149,7 @@ def static_load(theta_t: jax.Array, soil: Soil, wheel: Wheel) -> jax.Array:
 
 def _static_residual(theta_t, args, options):
     soil, wheel, load = args
-    return static_load(theta_t, soil, wheel) - load.W
+    return static_load(theta_t, soil, wheel, functions(options.trig)) - load.W
 
 
 def kink_angle(wheel: Wheel) -> jax.Array:
@@ -161,17 +166,17 @@ def _brackets(wheel: Wheel, dtype):
     return ((cut, kink_angle(wheel)), (kink_angle(wheel), jnp.asarray(np.pi / 2, dtype)))
 
 
-def static_scan(soil: Soil, wheel: Wheel) -> tuple[jax.Array, jax.Array]:
+def static_scan(soil: Soil, wheel: Wheel, trig: TrigFunctions) -> tuple[jax.Array, jax.Array]:
     """(θ_t, F_z0(θ_t)): the static scan, :data:`STATIC_SCAN_POINTS` points in each of the
     two brackets split at the kink l_t = b, shape (2, STATIC_SCAN_POINTS). Both the root
-    find (its first cell) and the largest load (its maximum) read it."""
+    find (its first cell) and the largest load (its maximum) read it (``trig``: the
+    program's sin)."""
     dtype = jnp.result_type(wheel.D)
     t = jnp.asarray(np.linspace(0.0, 1.0, STATIC_SCAN_POINTS), dtype)
     thetas = jnp.stack([a + (b - a) * t for a, b in _brackets(wheel, dtype)])
-    return thetas, jax.vmap(jax.vmap(lambda th: static_load(th, soil, wheel)))(thetas)
+    return thetas, jax.vmap(jax.vmap(lambda th: static_load(th, soil, wheel, trig)))(thetas)
 
 
-@follows_options
 def solve_static(
     soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
 ) -> StaticState:
@@ -190,6 +195,7 @@ def solve_static(
     >>> bool(jw.solve_static(soil, wheels[2], load).feasible)
     True
     """
+    trig = functions(options.trig)
     dtype = jnp.result_type(wheel.D)
     zero = jnp.zeros((), dtype)
     z0_rigid = rigid_static_sinkage(soil, wheel, load)
@@ -207,7 +213,7 @@ def solve_static(
         )
     args = (soil, wheel, load)
     # One scan serves the rigidity test, both brackets' first cells and the largest load.
-    thetas, loads = static_scan(soil, wheel)
+    thetas, loads = static_scan(soil, wheel, trig)
     # The residual at the cut (the scan's first point) decides rigidity: F_z0 → 0 as
     # θ_t → 0 (k_c ≥ 0), so a non-negative residual here means the smallest root lies
     # below 0.5°.
@@ -225,7 +231,7 @@ def solve_static(
     flexible = (~below_cut) & found
     theta_t = jnp.where(flexible, theta_t, zero)
     r = wheel.r
-    delta_t, l_t, z0_flex = flat_patch(theta_t, soil, wheel)
+    delta_t, l_t, z0_flex = flat_patch(theta_t, soil, wheel, trig)
     z0 = jnp.where(flexible, z0_flex, z0_rigid)
     # The static sinkage of the circle must stay above the axle (as for a rigid wheel).
     feasible = (flexible & (z0_flex + delta_t < r)) | (rigid & rigid_ok)

@@ -28,7 +28,7 @@ import jax
 import jax.numpy as jnp
 
 from .._numerics.safe import safe_div, safe_pow, safe_sqrt, shear_mobilisation
-from .._numerics.trig import cos, sin, tan
+from .._numerics.trig import TrigFunctions, functions
 from .._params.options import ModelOptions
 from .._params.soil import Soil
 from .._params.wheel import Wheel
@@ -108,7 +108,9 @@ def peak_stress(soil: Soil, wheel: Wheel) -> jax.Array:
     return wheel.r**soil.n * bekker_modulus(soil, wheel.b)
 
 
-def arc_normal_stress(theta, centre, scale, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
+def arc_normal_stress(
+    theta, centre, scale, g: ContactGeometry, soil: Soil, wheel: Wheel, trig: TrigFunctions
+) -> jax.Array:
     """σ [Pa] on the arcs, both laws of eq 5 in one: σ_m (cos θ_e − cos θ_f)^n at the angle
     θ_e = θ_f − d, d = (θ − centre)·scale (:func:`arc_stress_coefficients`).
 
@@ -116,9 +118,10 @@ def arc_normal_stress(theta, centre, scale, g: ContactGeometry, soil: Soil, whee
     and subtracting θ_f again would lose d's digits where d is small: at θ_f for σ_f,
     at θ_r for σ_r). ``centre`` and ``scale`` broadcast against θ, so the force integrals
     evaluate the rows of both laws as one block (:func:`jaxwheel._model.forces.contact_integrals`).
+    ``trig``: the program's sin, cos, tan (:func:`jaxwheel._numerics.trig.functions`).
     """
     d = (theta - centre) * scale  # θ_f minus the angle whose σ_f this point takes
-    cos_diff = 2.0 * sin(g.theta_f - 0.5 * d) * sin(0.5 * d)
+    cos_diff = 2.0 * trig.sin(g.theta_f - 0.5 * d) * trig.sin(0.5 * d)
     return peak_stress(soil, wheel) * safe_pow(cos_diff, soil.n)
 
 
@@ -133,15 +136,15 @@ def arc_stress_coefficients(code: int, g: ContactGeometry) -> tuple[jax.Array, j
     return g.theta_r, safe_div(g.theta_f - g.theta_m, g.theta_m - g.theta_r)
 
 
-def sigma_front(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
+def sigma_front(theta, g: ContactGeometry, soil: Soil, wheel: Wheel, trig: TrigFunctions) -> jax.Array:
     """σ_f(θ) = σ_m (cos θ − cos θ_f)^n [Pa], the stress ahead of the peak (eq 5)."""
-    return arc_normal_stress(theta, *arc_stress_coefficients(FRONT_BEYOND_PEAK, g), g, soil, wheel)
+    return arc_normal_stress(theta, *arc_stress_coefficients(FRONT_BEYOND_PEAK, g), g, soil, wheel, trig)
 
 
-def sigma_rear(theta, g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
+def sigma_rear(theta, g: ContactGeometry, soil: Soil, wheel: Wheel, trig: TrigFunctions) -> jax.Array:
     """σ_r(θ) [Pa], the stress behind the peak, Wong–Reece form (eq 5 with its sign): the
     σ_f of the angle θ_f − (θ − θ_r)(θ_f − θ_m)/(θ_m − θ_r) (:func:`arc_normal_stress`)."""
-    return arc_normal_stress(theta, *arc_stress_coefficients(REAR_ARC, g), g, soil, wheel)
+    return arc_normal_stress(theta, *arc_stress_coefficients(REAR_ARC, g), g, soil, wheel, trig)
 
 
 def sigma_flat(g: ContactGeometry, soil: Soil, wheel: Wheel) -> jax.Array:
@@ -164,12 +167,13 @@ def _arc_displacement(h, g: ContactGeometry, wheel: Wheel, options: ModelOptions
     (at small slip the printed form subtracts two nearly equal numbers; docs/model.md,
     "float32"): j_paper/r = base + s (sin θ_f − sin θ), j_braked/r = base + s (θ_f − θ).
     """
+    trig = functions(options.trig)
     r = shear_radius(wheel)
     s = g.slip
-    sin_h = sin(h)
+    sin_h = trig.sin(h)
     d_theta = 2.0 * h
-    d_sin = 2.0 * cos(g.theta_f - h) * sin_h
-    base = 2.0 * _h_minus_sin(h) + 4.0 * sin_h * sin(0.5 * (g.theta_f - h)) ** 2
+    d_sin = 2.0 * trig.cos(g.theta_f - h) * sin_h
+    base = 2.0 * _h_minus_sin(h, trig) + 4.0 * sin_h * trig.sin(0.5 * (g.theta_f - h)) ** 2
     j_paper = r * (base + s * d_sin)
     if options.braking == "paper":
         return j_paper
@@ -177,7 +181,7 @@ def _arc_displacement(h, g: ContactGeometry, wheel: Wheel, options: ModelOptions
     return jnp.where(s < 0, j_braked, j_paper)
 
 
-def _h_minus_sin(h):
+def _h_minus_sin(h, trig: TrigFunctions):
     """h − sin h without cancellation: its Taylor series h³/3! − h⁵/5! + … (Horner, to
     h¹⁹, truncation below 1e-17 relative) for |h| < 1, the plain difference beyond
     (where it loses at most a factor 6/h² ≤ 6 of relative precision)."""
@@ -186,17 +190,18 @@ def _h_minus_sin(h):
     for k in range(9, 1, -1):  # 1 − h²/(4·5)(1 − h²/(6·7)(… (1 − h²/(18·19))))
         series = 1.0 - h2 / (2.0 * k * (2.0 * k + 1.0)) * series
     small = jnp.abs(h) < 1.0
-    return jnp.where(small, h * h2 / 6.0 * series, h - sin(h))
+    return jnp.where(small, h * h2 / 6.0 * series, h - trig.sin(h))
 
 
 def shear_displacement_flat(theta, g: ContactGeometry, wheel: Wheel, options: ModelOptions) -> jax.Array:
     """j(θ) [m] on the flat section (eq 12): j(θ_t) plus the slip of the tread along it."""
+    trig = functions(options.trig)
     r = wheel.r
-    j_t = _arc_displacement(_front_half_span(g, wheel), g, wheel, options)
-    return j_t + g.slip * (r * sin(g.theta_t) - (r - g.delta_t) * tan(theta))
+    j_t = _arc_displacement(_front_half_span(g, wheel, trig), g, wheel, options)
+    return j_t + g.slip * (r * trig.sin(g.theta_t) - (r - g.delta_t) * trig.tan(theta))
 
 
-def _front_half_span(g: ContactGeometry, wheel: Wheel) -> jax.Array:
+def _front_half_span(g: ContactGeometry, wheel: Wheel, trig: TrigFunctions) -> jax.Array:
     """(θ_f − θ_t)/2 [rad] from the rut depth itself, not as a difference of the angles.
 
     sin²(θ_f/2) − sin²(θ_t/2) = (z − δ_t)/(2r) (eqs 3, 6) and sin²A − sin²B =
@@ -204,13 +209,13 @@ def _front_half_span(g: ContactGeometry, wheel: Wheel) -> jax.Array:
     Where the front arc is short (a deep flat section) θ_f − θ_t would keep only the
     digits its two nearly equal operands do not share, and j(θ_t) carries the whole flat.
     """
-    den = 2.0 * wheel.r * sin(0.5 * (g.theta_f + g.theta_t))
+    den = 2.0 * wheel.r * trig.sin(0.5 * (g.theta_f + g.theta_t))
     return jnp.arcsin(jnp.clip(safe_div(g.z_flat, den), 0.0, 1.0))
 
 
-def shear_stress(sigma, j, soil: Soil) -> jax.Array:
+def shear_stress(sigma, j, soil: Soil, trig: TrigFunctions) -> jax.Array:
     """τ = sign(j)(c + σ tan φ)(1 − exp(−|j|/k)) [Pa] (eq 10, odd in j)."""
-    return (soil.c + sigma * tan(soil.phi)) * shear_mobilisation(j, soil.k)
+    return (soil.c + sigma * trig.tan(soil.phi)) * shear_mobilisation(j, soil.k)
 
 
 #: Section codes, in θ order from the rear end of contact to θ_f (Table 1).
@@ -256,4 +261,5 @@ def section_stress(
         sigma = jnp.broadcast_to(sigma_flat(g, soil, wheel), jnp.shape(theta))
         return sigma, shear_displacement_flat(theta, g, wheel, options)
     law = sigma_front if code == FRONT_BEYOND_PEAK else sigma_rear
-    return law(theta, g, soil, wheel), shear_displacement_arc(theta, g, wheel, options)
+    sigma = law(theta, g, soil, wheel, functions(options.trig))
+    return sigma, shear_displacement_arc(theta, g, wheel, options)

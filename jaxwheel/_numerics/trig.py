@@ -1,24 +1,23 @@
 """sin, cos and tan of the stress integrands: XLA's, or polynomials XLA can vectorise.
 
-Two implementations, chosen per program (``ModelOptions.trig``, :func:`trig_kind`):
+Two implementations, chosen per program by ``ModelOptions.trig``:
 
 * ``"xla"``: ``jnp.sin``/``cos``/``tan``, one HLO operation each: cheap to compile,
   about 7 ns an element to run in float64 on XLA's CPU backend;
 * ``"polynomial"``: the functions below, a few dozen fused operations each: sin + cos
   ×4 faster an element, a 10⁴-point sweep ×1.7 faster to run, but twice the compile
-  time of a solve (benchmarks/RESULTS.md), so they pay off only on large
-  batches.
+  time of a solve (docs/performance.md), so they pay off only on large batches.
 
-:func:`sin`, :func:`cos` and :func:`tan` read the kind at trace time from a context
-variable (default ``"xla"``) that the per-lane core sets from ``options.trig``
-(:func:`follows_options`). A traced program keeps the kind it was traced with, and JAX
-reuses the trace of one function object with the same static arguments, so the jitted
-layers take the resolved ``options`` as a static argument: each kind is its own
-program. (A user's own jitted function that passes ``trig="auto"`` options keeps the
-kind of its first trace; both kinds give the same values to rounding.) Under
-``jax.grad`` a little of the backward pass is traced after the per-lane function has
-returned and takes the enclosing kind: with ``trig="polynomial"`` the gradient of one
-solve holds 4 XLA sin and 4 cos against 352 polynomial calls.
+The choice is passed explicitly: :func:`functions` maps a kind to a
+:class:`TrigFunctions` (``sin``, ``cos``, ``tan``); the model's functions that take
+``options`` look it up from ``options.trig``, and hand it as an argument (``trig``) to
+the helpers that do not. There is no trace-time global state: a traced program uses the
+kernels its static options name, and nothing else. ``"auto"`` is resolved by the batched
+layer (:func:`jaxwheel.sweep` and friends choose by batch size); a per-lane call with
+``"auto"`` uses XLA's functions. The backward pass of a solve traces with the same
+options as its forward pass (the custom VJPs call the residual with the solve's own
+``options``), so under ``jax.grad`` a ``"polynomial"`` program holds no XLA sin, cos or
+tan at all (tests/test_trig.py counts them).
 
 The polynomials:
 
@@ -46,11 +45,9 @@ compose to any order in reverse mode.
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
-import functools
-import inspect
 import math
+from collections.abc import Callable
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -138,63 +135,26 @@ def poly_tan(x: jax.Array) -> jax.Array:
     return poly_sin(x) / poly_cos(x)
 
 
-#: The kinds: "xla" (jnp's functions) and "polynomial" (the kernels above); the options
-#: add "auto" (ModelOptions.trig).
-TRIG_KINDS = tuple(k for k in TRIG_OPTIONS if k != "auto")
-_KIND = contextvars.ContextVar("jaxwheel_trig_kind", default="xla")
+class TrigFunctions(NamedTuple):
+    """The sin, cos and tan a program is traced with (:func:`functions`)."""
+
+    sin: Callable[[jax.Array], jax.Array]
+    cos: Callable[[jax.Array], jax.Array]
+    tan: Callable[[jax.Array], jax.Array]
 
 
-@contextlib.contextmanager
-def trig_kind(kind: str):
-    """Trace the model's sin/cos/tan with ``kind`` ("xla" or "polynomial") inside the block.
-
-    The choice is made at trace time: wrap the tracing (the first call of a jitted
-    function, or the function jitted), not a call of a compiled program. "auto" leaves
-    the enclosing choice (default "xla") in place.
-    """
-    if kind == "auto":
-        yield
-        return
-    if kind not in TRIG_KINDS:
-        raise ValueError(f"trig kind = {kind!r}; valid: {TRIG_OPTIONS}")
-    token = _KIND.set(kind)
-    try:
-        yield
-    finally:
-        _KIND.reset(token)
+#: XLA's functions (``trig="xla"``, and ``"auto"`` in a per-lane call).
+XLA = TrigFunctions(jnp.sin, jnp.cos, jnp.tan)
+#: The polynomial kernels (``trig="polynomial"``).
+POLYNOMIAL = TrigFunctions(poly_sin, poly_cos, poly_tan)
 
 
-def current_kind() -> str:
-    """The kind sin/cos/tan trace with here ("xla" or "polynomial")."""
-    return _KIND.get()
-
-
-def sin(x: jax.Array) -> jax.Array:
-    """sin x, by the kind in force at trace time (:func:`trig_kind`)."""
-    return poly_sin(x) if _KIND.get() == "polynomial" else jnp.sin(x)
-
-
-def cos(x: jax.Array) -> jax.Array:
-    """cos x, by the kind in force at trace time (:func:`trig_kind`)."""
-    return poly_cos(x) if _KIND.get() == "polynomial" else jnp.cos(x)
-
-
-def tan(x: jax.Array) -> jax.Array:
-    """tan x, by the kind in force at trace time (:func:`trig_kind`)."""
-    return poly_tan(x) if _KIND.get() == "polynomial" else jnp.tan(x)
-
-
-def follows_options(fn):
-    """Decorate a per-lane function with an ``options`` parameter so that it traces
-    under ``trig_kind(options.trig)`` (its default options when the call omits them)."""
-    signature = inspect.signature(fn)
-    default = signature.parameters["options"].default
-
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        bound = signature.bind_partial(*args, **kwargs).arguments
-        options = bound.get("options", default)
-        with trig_kind(getattr(options, "trig", "auto")):
-            return fn(*args, **kwargs)
-
-    return wrapper
+def functions(kind: str) -> TrigFunctions:
+    """The sin, cos and tan of ``kind``: :data:`POLYNOMIAL` for ``"polynomial"``,
+    :data:`XLA` for ``"xla"`` and for ``"auto"`` (which the batched layer resolves
+    before it traces; a per-lane call that keeps it gets XLA's)."""
+    if kind == "polynomial":
+        return POLYNOMIAL
+    if kind in ("xla", "auto"):
+        return XLA
+    raise ValueError(f"trig kind = {kind!r}; valid: {TRIG_OPTIONS}")

@@ -12,8 +12,7 @@ LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
 OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
 SOLVER_OPTIONS = ("secant", "newton", "illinois")
 #: How sin/cos/tan are computed (jaxwheel._numerics.trig): "auto" lets the batched layer choose by
-#: batch size (:data:`POLYNOMIAL_TRIG_POINTS`), the per-lane core then uses the enclosing
-#: choice (default "xla").
+#: batch size (:data:`POLYNOMIAL_TRIG_POINTS`); a per-lane call with "auto" uses "xla".
 TRIG_OPTIONS = ("auto", "xla", "polynomial")
 #: Batched calls with at least this many points trace the polynomial trig under
 #: ``trig="auto"``: the one-shot break-even, where the run time the polynomials save
@@ -75,8 +74,8 @@ class ModelOptions:
             (jaxwheel._numerics.trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
             in twice the time) or
             ``"auto"`` (the batched layer picks "polynomial" from
-            :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core
-            keeps the enclosing choice, "xla" by default).
+            :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; a per-lane call
+            with "auto" uses "xla").
     """
 
     torque: str = "paper"
