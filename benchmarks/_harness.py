@@ -6,6 +6,8 @@ case casts its inputs; the library itself never changes that setting).
 
 from __future__ import annotations
 
+import datetime
+import importlib.metadata
 import json
 import logging
 import os
@@ -18,8 +20,6 @@ import time
 import jax
 
 jax.config.update("jax_enable_x64", True)
-
-import numpy as np  # noqa: E402
 
 
 def block(tree):
@@ -70,21 +70,47 @@ def release(handler: logging.Handler) -> None:
     logging.getLogger("jax").removeHandler(handler)
 
 
+def _version(module: str) -> str | None:
+    try:
+        return importlib.metadata.version(module)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def _commit() -> str | None:
+    """``git describe`` of the checkout this runs from (``-dirty`` if it has changes)."""
+    try:
+        proc = subprocess.run(
+            ["git", "describe", "--always", "--dirty", "--abbrev=12"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return proc.stdout.strip() or None
+
+
 def machine() -> dict:
-    """CPU model, core count and versions, for the JSON header."""
+    """CPU model and core count of this machine."""
     cpu = "unknown"
     try:
         with open("/proc/cpuinfo") as fh:
             cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
     except (OSError, StopIteration):
-        pass
+        cpu = platform.processor() or cpu
+    return dict(cpu=cpu, cores=os.cpu_count(), platform=platform.platform())
+
+
+def conditions() -> dict:
+    """What a result depends on besides the code: commit, date, machine, versions."""
+    versions = dict(python=platform.python_version())
+    versions |= {m: _version(m) for m in ("jax", "jaxlib", "numpy", "scipy", "optax")}
     return dict(
-        cpu=cpu,
-        cores=os.cpu_count(),
-        python=platform.python_version(),
-        jax=jax.__version__,
-        numpy=np.__version__,
-        platform=platform.platform(),
+        commit=_commit(),
+        date=datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        machine=machine(),
+        versions=versions,
     )
 
 

@@ -1,7 +1,7 @@
 """Subprocess tasks of :mod:`benchmarks.run` (fresh process per configuration).
 
     python -m benchmarks._worker memory  '{"points": 1000000, "chunk": 1000}'
-    python -m benchmarks._worker devices '{"points": 20000, "reps": 3}'
+    python -m benchmarks._worker devices '{"points": 20000, "reps": 3, "check_vma": true}'
 
 Prints one JSON line. ``memory`` reports the peak resident set (VmHWM of
 /proc/self/status, the high-water mark over the whole process) of one jw.sweep, and the
@@ -76,7 +76,7 @@ def memory(points: int, chunk: int | None) -> dict:
     )
 
 
-def devices(points: int, reps: int) -> dict:
+def devices(points: int, reps: int, check_vma: bool = True) -> dict:
     import jax
 
     jax.config.update("jax_enable_x64", True)
@@ -109,7 +109,9 @@ def devices(points: int, reps: int) -> dict:
             jax.device_put(np.asarray(b.wheel.P_w), spec),
             jax.device_put(np.asarray(b.load.W), spec),
         )
-        fns[k] = jax.jit(jax.shard_map(local, mesh=mesh, in_specs=(P("d"), P("d")), out_specs=P("d")))
+        fns[k] = jax.jit(
+            jax.shard_map(local, mesh=mesh, in_specs=(P("d"), P("d")), out_specs=P("d"), check_vma=check_vma)
+        )
     compile_s = {}
     outs = {}
     for k in (1, 2):
@@ -144,6 +146,7 @@ def devices(points: int, reps: int) -> dict:
         first_call_s_1=compile_s[1],
         first_call_s_2=compile_s[2],
         results_identical=same,
+        check_vma=check_vma,
         load_avg=os.getloadavg(),
     )
 

@@ -1,29 +1,24 @@
-"""CLI start-up: wall time of each command cold and warm against a bare ``import jaxwheel``.
+"""CLI start-up: wall time of ``jaxwheel paper`` and ``jaxwheel optimize-pressure``, cold
+and warm, against a bare ``import jaxwheel``.
 
-    python -m benchmarks.cli_startup [--reps 2] [--cold-reps 1] [--json PATH] [--baseline DIR ...]
+Every figure is a fresh ``python`` process started from the current directory (run from
+the checkout's root, so that its ``jaxwheel`` is the one measured), timed from spawn to
+exit, with the CPU seconds (user + system) it used beside it:
 
-Every figure is a fresh ``python`` process started from the current directory (run it
-from the checkout's root, so that its ``jaxwheel`` is the one measured), timed by wall
-clock from spawn to exit, with the CPU seconds (user + system) it used beside it (on a
-machine shared with other work the CPU time moves less than the wall time):
+* **bare import**: ``python -c "import jaxwheel"``, the better of two runs (the
+  denominator of every ratio);
+* **cold**: the command with ``XDG_CACHE_HOME`` pointed at a new, empty temporary
+  directory (``JAXWHEEL_NO_CACHE`` unset), so that every cache starts empty;
+* **warm**: the second of two identical runs, the same command again on that cache.
 
-* **bare import**: ``python -c "import jaxwheel"``, best of ``reps`` runs taken before
-  and after the commands (the denominator of every ratio);
-* **cold**: the command with ``JAXWHEEL_NO_CACHE`` unset and ``XDG_CACHE_HOME`` pointed at
-  a new, empty temporary directory, so the persistent compilation cache starts empty;
-* **warm**: the same command again (``reps`` times, best kept) with the same cache dir.
+The targets are warm ≤ 2.5× and cold ≤ 10× the bare import. ``import_breakdown`` splits
+one bare import into NumPy, JAX and jaxwheel's own modules (``python -X importtime``).
 
-With ``--cold-reps N`` each checkout runs the cold command N times, each with a new empty
-cache directory, interleaved; the best is reported (and the median beside it in the JSON
-and the table), and the warm runs use the first run's cache.
+    python -m benchmarks.cli_startup [--baseline DIR ...]
 
-The commands are issue 11's: ``optimize-pressure --preset paper --slip 0.2 --torque tread
---bounds 1000 30000`` and ``paper --out <tmp>``, run as ``python -m jaxwheel.cli ...``.
-
-``--baseline DIR`` measures another checkout (e.g. the commit before a change, unpacked
-with ``git archive``) in the same run, each of its runs next to the same run of this
-one, so that before and after see the same machine load; its ratios are against its
-own bare import.
+``--baseline DIR`` also measures another checkout, each of its runs next to the same run
+of this one (so that both see the same machine load); its ratios are against its own
+bare import.
 """
 
 from __future__ import annotations
@@ -32,13 +27,12 @@ import argparse
 import json
 import os
 import resource
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
-#: Command name → arguments after ``python -m jaxwheel.cli`` ("{out}": a fresh temp dir).
+#: Command name → arguments after ``python -m jaxwheel.cli`` ("{out}": a temp dir).
 COMMANDS = {
     "optimize-pressure": [
         "optimize-pressure",
@@ -47,27 +41,14 @@ COMMANDS = {
     "paper": ["paper", "--out", "{out}"],
 }
 BARE_IMPORT = [sys.executable, "-c", "import jaxwheel"]
+TARGETS = dict(warm=2.5, cold=10.0)
 
 
-def _link_optimize(root: str) -> None:
-    """Make ``root``'s own optimize/ folder its ``jaxwheel.optimize``.
-
-    The editable install maps ``jaxwheel.optimize`` to *this* checkout's optimize/ folder
-    (pyproject.toml's package-dir), and that mapping outlives PYTHONPATH: without a
-    ``jaxwheel/optimize`` in the baseline, its ``jaxwheel`` would import this checkout's
-    ``optimize``. A symbolic link in the baseline's ``jaxwheel/`` is found first.
-    """
-    link = os.path.join(root, "jaxwheel", "optimize")
-    if os.path.isdir(os.path.join(root, "optimize")) and not os.path.exists(link):
-        os.symlink(os.path.join(root, "optimize"), link)
-
-
-def _env(cache_home: str | None, root: str | None = None) -> dict:
+def _env(cache_home: str, root: str | None = None) -> dict:
     env = dict(os.environ)
     env.pop("JAXWHEEL_NO_CACHE", None)
     env["PYTHONPATH"] = os.pathsep.join([root or os.getcwd(), env.get("PYTHONPATH", "")])
-    if cache_home is not None:
-        env["XDG_CACHE_HOME"] = cache_home
+    env["XDG_CACHE_HOME"] = cache_home
     return env
 
 
@@ -86,121 +67,109 @@ def timed(argv: list[str], env: dict, cwd: str | None = None) -> tuple[float, fl
     return dt, dc
 
 
-def wall(argv: list[str], env: dict, cwd: str | None = None) -> float:
-    """Seconds from spawn to exit of one process; raises if it fails."""
-    return timed(argv, env, cwd)[0]
-
-
 def _cli(name: str, out_dir: str) -> list[str]:
     return [sys.executable, "-m", "jaxwheel.cli", *(a.format(out=out_dir) for a in COMMANDS[name])]
 
 
-def _best(runs: list[tuple[float, float]]) -> tuple[float, float]:
-    """The run of least wall time: (wall, cpu)."""
-    return min(runs)
-
-
-def _command(name: str, reps: int, tmp: str, roots: list[str | None], cold_reps: int = 1) -> list[dict]:
-    """``cold_reps`` cold runs (each with an empty cache), then ``reps`` warm runs (on the
-    first cold run's cache) of one command in each checkout, interleaved."""
-    caches = [[tempfile.mkdtemp(prefix=f"cache-{name}-", dir=tmp) for _ in range(cold_reps)] for _ in roots]
-    colds: list[list] = [[] for _ in roots]
-    for k in range(cold_reps):
-        for i, r in enumerate(roots):
-            colds[i].append(timed(_cli(name, tempfile.mkdtemp(dir=tmp)), _env(caches[i][k], r), r))
-    envs = [_env(c[0], r) for c, r in zip(caches, roots, strict=True)]
-    warm: list[list] = [[] for _ in roots]
-    for _ in range(reps):
-        for i, (e, r) in enumerate(zip(envs, roots, strict=True)):
-            warm[i].append(timed(_cli(name, tempfile.mkdtemp(dir=tmp)), e, r))
-    out = []
-    for i, cache in enumerate(caches):
-        files = sum(len(f) for _, _, f in os.walk(cache[0]))
-        w, wc = _best(warm[i])
-        c, cc = _best(colds[i])
-        out.append(dict(command=" ".join(["python -m jaxwheel.cli", *COMMANDS[name]]), cold_s=c,
-                        cold_cpu_s=cc, cold_runs_s=[x[0] for x in colds[i]],
-                        cold_median_s=statistics.median(x[0] for x in colds[i]), warm_s=w, warm_cpu_s=wc,
-                        warm_runs_s=[x[0] for x in warm[i]], cache_files=files))  # fmt: skip
-    return out
-
-
-def _bare(reps: int, tmp: str, roots: list[str | None]) -> list[list]:
+def _command(name: str, tmp: str, roots: list[str | None]) -> list[dict]:
+    """Two identical runs of one command per checkout on a new empty cache: cold, warm."""
+    dirs = [(tempfile.mkdtemp(dir=tmp), tempfile.mkdtemp(dir=tmp)) for _ in roots]
     runs: list[list] = [[] for _ in roots]
-    for _ in range(reps):
+    for _ in range(2):
+        for i, (r, (cache, out)) in enumerate(zip(roots, dirs, strict=True)):
+            runs[i].append(timed(_cli(name, out), _env(cache, r), r))
+    return [
+        dict(
+            command=" ".join(["jaxwheel", *COMMANDS[name]]),
+            cold_s=c[0],
+            cold_cpu_s=c[1],
+            warm_s=w[0],
+            warm_cpu_s=w[1],
+        )
+        for c, w in runs
+    ]
+
+
+def _bare(tmp: str, roots: list[str | None]) -> list[tuple[float, float]]:
+    """The better of two bare imports of each checkout, (wall, cpu)."""
+    runs: list[list] = [[] for _ in roots]
+    for _ in range(2):
         for i, r in enumerate(roots):
-            runs[i].append(timed(BARE_IMPORT, _env(tempfile.mkdtemp(prefix="cache-bare-", dir=tmp), r), r))
-    return runs
+            runs[i].append(timed(BARE_IMPORT, _env(tempfile.mkdtemp(dir=tmp), r), r))
+    return [min(x) for x in runs]
 
 
-def measure(reps: int = 2, baselines: list[str] | None = None, cold_reps: int = 1) -> dict:
-    """Bare import and every command cold and warm; ratios against the best bare import.
+def import_breakdown() -> dict[str, float]:
+    """Seconds of one ``import jaxwheel`` (``python -X importtime``): the whole, JAX and
+    NumPy (each with what it imports itself), and jaxwheel's own modules (the rest).
 
-    With ``baselines``, each of those checkouts is measured too, interleaved with this
-    one; its result is under ``baselines[DIR]`` in the same form.
+    A module's line follows those of the modules it imported, which are indented deeper;
+    each module is imported once, so its cumulative time leaves out what was already in."""
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", "-c", "import jaxwheel"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    rows = []  # (name, indent, cumulative s)
+    for line in proc.stderr.splitlines():
+        if line.startswith("import time:") and "imported package" not in line:
+            _self, cum, name = line[len("import time:") :].split("|")
+            rows.append((name.strip(), len(name) - len(name.lstrip()), int(cum) * 1e-6))
+    inside: dict[str, set[str]] = {}
+    for i, (name, indent, _) in enumerate(rows):
+        j, inside[name] = i - 1, set()
+        while j >= 0 and rows[j][1] > indent:
+            inside[name].add(rows[j][0])
+            j -= 1
+    cum = {name: c for name, _, c in rows}
+    deps = [m for m in ("numpy", "jax") if m in cum]
+    outer = [m for m in deps if not any(m in inside[o] for o in deps if o != m)]
+    total = cum.get("jaxwheel", 0.0)
+    return dict(total_s=total, jax_s=cum.get("jax", 0.0), numpy_s=cum.get("numpy", 0.0),
+                jaxwheel_own_s=total - sum(cum[m] for m in outer))  # fmt: skip
+
+
+def measure(baselines: list[str] | None = None) -> dict:
+    """Bare import, then every command cold and warm; ratios against the bare import.
+
+    With ``baselines``, those checkouts are measured too, interleaved with this one;
+    each result is under ``baselines[DIR]`` in the same form.
     """
     roots: list[str | None] = [None, *(os.path.abspath(b) for b in baselines or [])]
-    for root in roots[1:]:
-        _link_optimize(root)
     with tempfile.TemporaryDirectory(prefix="jaxwheel-cli-") as tmp:
-        bare = _bare(reps, tmp, roots)
-        cmds = {name: _command(name, reps, tmp, roots, cold_reps) for name in COMMANDS}
-        bare = [a + b for a, b in zip(bare, _bare(reps, tmp, roots), strict=True)]
+        bare = _bare(tmp, roots)
+        cmds = {name: _command(name, tmp, roots) for name in COMMANDS}
     results = []
-    for i, _root in enumerate(roots):
-        base, base_cpu = _best(bare[i])
-        res = dict(bare_import_s=base, bare_import_cpu_s=base_cpu, bare_import_runs_s=[x[0] for x in bare[i]],
-                   commands={name: c[i] for name, c in cmds.items()})  # fmt: skip
-        for c in res["commands"].values():
+    for i, (base, base_cpu) in enumerate(bare):
+        commands = [c[i] for c in cmds.values()]
+        for c in commands:
             c["cold_over_import"] = c["cold_s"] / base
             c["warm_over_import"] = c["warm_s"] / base
-            c["cold_cpu_over_import"] = c["cold_cpu_s"] / base_cpu
-            c["warm_cpu_over_import"] = c["warm_cpu_s"] / base_cpu
-        results.append(res)
-    out = results[0] | dict(load_avg=os.getloadavg())
+        results.append(dict(bare_import_s=base, bare_import_cpu_s=base_cpu, commands=commands))
+    out = results[0] | dict(targets=TARGETS, import_breakdown=import_breakdown())
     if baselines:
-        out["baselines"] = {r: res for r, res in zip(roots[1:], results[1:], strict=True)}
+        out["baselines"] = dict(zip(roots[1:], results[1:], strict=True))
+    for c in out["commands"]:
+        print(f"  {c['command'].split(' --')[0]}: cold {c['cold_s']:.1f} s (×{c['cold_over_import']:.1f}),"
+              f" warm {c['warm_s']:.1f} s (×{c['warm_over_import']:.1f}) against import {bare[0][0]:.2f} s",
+              flush=True)  # fmt: skip
     return out
-
-
-def markdown(res: dict, label: str = "") -> str:
-    """A Markdown table of :func:`measure`'s result (wall seconds, CPU seconds in brackets)."""
-    tag = f" {label}" if label else ""
-    rows = [
-        "| command | cold s (CPU s) | cold median s | × bare import (CPU) | warm s (CPU s)"
-        " | × bare import (CPU) |",
-        "|---|---:|---:|---:|---:|---:|",
-        f'| `python -c "import jaxwheel"` (bare import){tag} | {res["bare_import_s"]:.2f}'
-        f" ({res['bare_import_cpu_s']:.2f}) | — | ×1 | — | — |",
-    ]
-    for c in res["commands"].values():
-        rows.append(
-            f"| `{c['command']}`{tag} | {c['cold_s']:.2f} ({c['cold_cpu_s']:.2f})"
-            f" | {c.get('cold_median_s', c['cold_s']):.2f}"
-            f" | ×{c['cold_over_import']:.1f} (×{c['cold_cpu_over_import']:.1f})"
-            f" | {c['warm_s']:.2f} ({c['warm_cpu_s']:.2f})"
-            f" | ×{c['warm_over_import']:.1f} (×{c['warm_cpu_over_import']:.1f}) |"
-        )
-    return "\n".join(rows)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="python -m benchmarks.cli_startup", description=__doc__.split("\n\n")[0]
     )
-    ap.add_argument("--reps", type=int, default=2, help="bare-import runs before and after; warm runs")
-    ap.add_argument("--cold-reps", type=int, default=1, help="cold runs, each with an empty cache")
     ap.add_argument("--json", metavar="PATH")
     ap.add_argument("--baseline", metavar="DIR", action="append", default=[],
                     help="another checkout to measure in the same run (interleaved)")  # fmt: skip
     args = ap.parse_args(argv)
-    load0 = os.getloadavg()
-    res = measure(args.reps, args.baseline, args.cold_reps) | dict(load_avg_start=load0)
-    print(f"load average {load0[0]:.1f} → {res['load_avg'][0]:.1f}")
-    print(markdown(res))
+    res = measure(args.baseline)
     for root, base in res.get("baselines", {}).items():
-        print(f"\nbaseline {root}:")
-        print(markdown(base, "(baseline)"))
+        ratios = (f"{c['command'].split(' --')[0]} ×{c['cold_over_import']:.1f} cold,"
+                  f" ×{c['warm_over_import']:.1f} warm" for c in base["commands"])  # fmt: skip
+        print(f"baseline {root}: import {base['bare_import_s']:.2f} s; " + "; ".join(ratios))
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(res, fh, indent=1)

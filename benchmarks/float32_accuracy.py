@@ -1,6 +1,6 @@
-"""Issue 11: float32 against float64 on the paper case and the soil library.
+"""float32 against float64 on the paper case and the soil library.
 
-    python -m benchmarks.float32_accuracy [--slips 28] [--by-soil] [--issue11-batch 10000]
+    python -m benchmarks.float32_accuracy [--slips 28] [--by-soil] [--batch 10000]
 
 Every soil of :data:`jaxwheel.SOILS` (the paper soil among them) with every wheel of
 :func:`jaxwheel.paper_case` and its load, at slips −0.4 … 0.95, solved by
@@ -90,10 +90,11 @@ def run(n_slips: int, options: jw.ModelOptions | None = None):
     return names, slips, outs, differences(outs[np.float32], outs[np.float64], W, r), (W, r)
 
 
-def issue11_batch(n_points: int) -> dict[str, float]:
-    """The batch of :mod:`benchmarks.issue11_table` (paper soil, P_w 3–30 kPa, W 30–60 N,
-    slips −0.4…0.95), float32 against float64 by its metric (:func:`benchmarks.agree.errors`:
-    every output and static field, floor 1e-3 of the field's scale)."""
+def batch_differences(n_points: int) -> dict[str, dict[str, float]]:
+    """The throughput batch (:func:`benchmarks.cases.batch`: paper soil, P_w 3–30 kPa,
+    W 30–60 N, slips −0.4…0.95), float32 against float64 by the agreement metric
+    (:func:`benchmarks.agree.errors`: every output and static field, floor 1e-3 of the
+    field's scale), over all lanes and over the valid ones."""
     from . import agree, cases
 
     b = cases.batch(n_points)
@@ -117,6 +118,19 @@ def issue11_batch(n_points: int) -> dict[str, float]:
     return result
 
 
+def summary(n_slips: int) -> dict:
+    """Largest float32 difference of each field over the library batch (:func:`run`), on
+    all lanes and on the valid ones (measurement 4 of :mod:`benchmarks.run`)."""
+    names, slips, outs, d, _ = run(n_slips)
+    valid = np.asarray(outs[np.float64].validity.valid)
+    rows = {label: {f: _max(d[f], sel) for f in d} for label, sel in (("all", slice(None)), ("valid", valid))}
+    print(
+        "  float32 vs float64 (valid lanes): " + ", ".join(f"{f} {v:.1e}" for f, v in rows["valid"].items())
+    )
+    return dict(soils=len(names), wheels=int(valid.shape[1]), slips=len(slips), lanes_valid=int(valid.sum()),
+                floors=FLOORS, max_difference=rows)  # fmt: skip
+
+
 def _hide(x: np.ndarray, keep: np.ndarray) -> np.ndarray:
     return np.where(keep, x, np.nan) if x.shape == keep.shape and x.dtype.kind == "f" else x
 
@@ -125,14 +139,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--slips", type=int, default=28)
     ap.add_argument("--by-soil", action="store_true", help="one row per soil")
-    ap.add_argument("--issue11-batch", type=int, default=0, metavar="N", help="also issue 11's N-point batch")
+    ap.add_argument("--batch", type=int, default=0, metavar="N", help="also the N-point throughput batch")
     a = ap.parse_args()
-    if a.issue11_batch:
-        for label, errs in issue11_batch(a.issue11_batch).items():
+    if a.batch:
+        for label, errs in batch_differences(a.batch).items():
             worst = max(errs, key=errs.get)
-            print(
-                f"issue 11 batch ({a.issue11_batch} points, {label} lanes): worst {worst} {errs[worst]:.1e};"
-            )
+            print(f"throughput batch ({a.batch} points, {label} lanes): worst {worst} {errs[worst]:.1e};")
             print("    " + ", ".join(f"{k} {v:.1e}" for k, v in errs.items()))
     names, slips, outs, d, (W, r) = run(a.slips)
     valid = outs[np.float64].validity.valid

@@ -5,13 +5,15 @@ from __future__ import annotations
 
 from ._harness import child
 
-MEMORY_CONFIGS = ((1_000, None), (10_000, None), (10_000, 1_000), (100_000, 1_000), (1_000_000, 1_000))
+#: (points, chunk_size) of the full run and of the quick run.
+FULL_CONFIGS = ((1_000, None), (10_000, None), (10_000, 1_000), (100_000, 1_000), (1_000_000, 1_000))
+QUICK_CONFIGS = ((10_000, None), (10_000, 1_000))
 
 
-def memory() -> list[dict]:
-    """One row per (points, chunk) of MEMORY_CONFIGS, each from its own process."""
+def memory(configs=FULL_CONFIGS) -> list[dict]:
+    """One row per (points, chunk) of ``configs``, each from its own process."""
     rows = []
-    for n, chunk in MEMORY_CONFIGS:
+    for n, chunk in configs:
         r = child("memory", dict(points=n, chunk=chunk))
         rows.append(r)
         print(
