@@ -33,9 +33,9 @@ class Options:
     scan and ``secant_coarse_steps`` secant steps at ``coarse_order``, ``secant_steps`` at
     ``quad_order``), ``"newton"`` (scan and ``coarse_steps`` Newton steps at
     ``coarse_order``, ``newton_steps`` at ``quad_order``) or ``"illinois"`` (scan and
-    ``refine_steps`` Illinois steps; with ``scan_points=32`` the solver before issue 11).
-    The SciPy reference uses only the readings and ``scan_points`` (its bracket scans); it
-    refines every root by brentq and integrates adaptively."""
+    ``refine_steps`` Illinois steps). The SciPy reference uses only the readings: it scans
+    a fixed bracket (``scipy_reference.SCAN_POINTS``), refines every root by brentq and
+    integrates adaptively."""
 
     torque: str = "paper"
     braking: str = "paper"

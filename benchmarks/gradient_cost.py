@@ -1,5 +1,5 @@
 """Measurement 2: value_and_grad of Σ η over a slip curve with respect to every soil and
-wheel field (14 parameters), against the forward pass and against central differences."""
+wheel field (16 parameters), against the forward pass and against central differences."""
 
 from __future__ import annotations
 

@@ -11,7 +11,7 @@ since the machine may be shared):
    dynamic sinkage solve plus all forces) against both baselines, each batch gated by
    agreement to 1e-6 on the very points timed (:mod:`benchmarks.agree`);
 2. ``gradients`` (:mod:`benchmarks.gradient_cost`): value_and_grad of Σ η over a slip
-   curve with respect to all 14 soil and wheel fields, against the forward pass and
+   curve with respect to every soil and wheel field, against the forward pass and
    against central finite differences;
 3. ``compile`` (:mod:`benchmarks.compile_cost`): compile time of a sweep and of one optax
    step, and that second calls do not recompile (asserted);

@@ -42,8 +42,7 @@ QUAD_LIMIT = 200
 _HALF_PI = math.pi / 2
 #: Bracket scan of the reference's root finds (then brentq), fixed here rather than read
 #: from ``Options.scan_points``: the reference does not follow the library's solver
-#: settings (whose scan became 12 points), and 32 is the scan it had when issue 11 timed
-#: it (710 µs a point), so its cost stays the same baseline.
+#: settings, so that its cost stays the same baseline whatever they are.
 SCAN_POINTS = 32
 
 
