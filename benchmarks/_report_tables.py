@@ -46,7 +46,7 @@ def summary(res: dict) -> list[str]:
         out.append(_row(
             f"gradient of Σ η w.r.t. {g['parameters']} parameters, {g['points']} slips",
             _ms(g["value_and_grad_best_s"]),
-            f"×{g['grad_over_forward']:.2f} the forward pass;"
+            f"×{g['grad_over_forward']:.2f} the forward pass (median ×{g['grad_over_forward_median']:.2f});"
             f" central differences cost ×{g['fd_over_grad']:.1f}",
         ))  # fmt: skip
     if "cost_3d" in res:
@@ -179,7 +179,9 @@ def accuracy(res: dict) -> list[str]:
     fields = list(f32["max_difference"]["valid"])
     out += [
         f"float32 against float64 ({f32['soils']} library soils × {f32['wheels']} wheels × {f32['slips']}"
-        f" slips), largest difference; floors (fractions of r, W, W·r): {f32['floors']}:",
+        f" slips), largest difference |x₃₂ − x₆₄| / max(|x₆₄|, floor); floors: "
+        + ", ".join(f"{k} {v:g}" for k, v in f32["floors"].items())
+        + " (fractions of W for DP, of W·r for T, DP's carried through eq 18 for η):",
         "",
         _row("lanes", *fields),
         "|---|" + "---:|" * len(fields),
