@@ -257,14 +257,17 @@ def cli(res: dict) -> list[str]:
         " Cold: an empty `XDG_CACHE_HOME`; warm: the second of two identical runs."
         f" Targets: warm ≤ {c['targets']['warm']}×, cold ≤ {c['targets']['cold']}× the bare import.",
         "",
-        "| command | cold s (CPU s) | × import | warm s (CPU s) | × import |",
+        "| command | cold s (CPU s) | × import (CPU) | warm s (CPU s) | × import (CPU) |",
         "|---|---:|---:|---:|---:|",
     ]
+    cpu = c["bare_import_cpu_s"]
     for x in c["commands"]:
         out.append(_row(f"`{x['command']}`", f"{x['cold_s']:.2f} ({x['cold_cpu_s']:.2f})",
-                        f"{x['cold_over_import']:.1f}", f"{x['warm_s']:.2f} ({x['warm_cpu_s']:.2f})",
-                        f"{x['warm_over_import']:.1f}"))  # fmt: skip
-    return out
+                        f"{x['cold_over_import']:.1f} ({x['cold_cpu_s'] / cpu:.1f})",
+                        f"{x['warm_s']:.2f} ({x['warm_cpu_s']:.2f})",
+                        f"{x['warm_over_import']:.1f} ({x['warm_cpu_s'] / cpu:.1f})"))  # fmt: skip
+    note = f"CPU: user + system seconds of the process; the bare import's is {cpu:.2f} s."
+    return out + ["", note + " On a loaded machine the wall times stretch more than the CPU times."]
 
 
 #: JSON key → renderer, in report order.
