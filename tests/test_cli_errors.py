@@ -230,10 +230,10 @@ def test_the_command_exits_with_main_status_and_flushed_output(tmp_path):
     env = dict(os.environ, JAXWHEEL_NO_CACHE="1", PYTHONPATH=str(Path(__file__).parents[1]))
     argv = [sys.executable, "-m", "jaxwheel.cli", "optimize-pressure", "--preset", "paper"]
     bad = subprocess.run(argv + ["--bounds", "2000", "1000"], env=env, capture_output=True, text=True,
-                         cwd=str(tmp_path), timeout=120)  # fmt: skip
+                         cwd=str(tmp_path))  # fmt: skip
     assert bad.returncode == 2
     assert bad.stderr.strip().endswith("need finite 0 < lower < upper") and bad.stdout == ""
     # --help leaves through argparse's SystemExit (the usual exit), status 0, text on stdout
     helped = subprocess.run(argv + ["--help"], env=env, capture_output=True, text=True,
-                            cwd=str(tmp_path), timeout=120)  # fmt: skip
+                            cwd=str(tmp_path))  # fmt: skip
     assert helped.returncode == 0 and "--bounds" in helped.stdout

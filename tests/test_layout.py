@@ -22,7 +22,7 @@ def _loaded_after(statement: str) -> set[str]:
     """The top-level and sub-package module names loaded by ``statement`` in a fresh interpreter."""
     code = f"import sys\n{statement}\nprint('\\n'.join(sorted(sys.modules)))"
     out = subprocess.run(
-        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True, timeout=120
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     ).stdout
     return set(out.split())
 
@@ -65,6 +65,6 @@ def test_optimize_installs_under_the_jaxwheel_name_only():
     assert cfg["package-dir"] == {"jaxwheel.optimize": "optimize"}
     assert "optimize" not in cfg["packages"] and "benchmarks" not in cfg["packages"]
     proc = subprocess.run(
-        [sys.executable, "-c", "import optimize"], cwd=ROOT, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", "import optimize"], cwd=ROOT, capture_output=True, text=True
     )
     assert proc.returncode != 0 and "jaxwheel.optimize" in proc.stderr

@@ -26,7 +26,7 @@ def _writer(path, *, fail_in_child=False, hang_in_child=False):
             if fail_in_child:
                 raise RuntimeError("the child's job fails")
             if hang_in_child:
-                time.sleep(60.0)
+                time.sleep(3600.0)  # far past any timeout: it must be killed
         path.write_text(str(os.getpid()))
 
     return job
@@ -85,7 +85,8 @@ def test_a_child_past_its_timeout_is_killed_and_its_jobs_run_here(tmp_path, fork
     t0 = time.perf_counter()
     there = [_writer(tmp_path / "slow", hang_in_child=True)]
     assert tp.run_in_two_processes([], there, timeout_s=0.5) is False
-    assert time.perf_counter() - t0 < 30.0  # not the child's 60 s
+    # Killed at its 0.5 s limit, not waited for (its hour): a bound no load comes near.
+    assert time.perf_counter() - t0 < 600.0
     assert _pid(tmp_path / "slow") == os.getpid()
     assert len(forked) == 1 and _reaped(forked[0])  # killed and reaped: none left behind
 

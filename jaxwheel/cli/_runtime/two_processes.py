@@ -12,8 +12,9 @@ the paper's case) and leaves with ``os._exit``; it never calls into JAX or XLA, 
 threads do not exist in the child and whose locks it never takes. glibc's ``malloc``
 and CPython's own locks are reset for the child at the fork. A child that fails all the
 same is not trusted: if it exits with a non-zero status, is killed, or has not finished
-within ``timeout_s``, its jobs are run again in this process, whose error (if any) is the
-one the caller sees. Its files are rewritten then, so a half-written one never remains.
+within ``timeout_s`` (600 s by default: a limit for a hung child, far above the seconds
+a loaded machine takes to draw), its jobs are run again in this process, whose error (if
+any) is the one the caller sees. Its files are rewritten then, so a half-written one never remains.
 
 Used only where a fork exists and is cheap: Linux, at least two CPUs available to this
 process, and ``JAXWHEEL_SERIAL_FIGURES`` unset (or "0"). Elsewhere every job runs here,
@@ -86,7 +87,7 @@ def _wait(pid: int, deadline: float) -> bool:
 
 
 def run_in_two_processes(
-    here: Sequence[Job], there: Sequence[Job], *, timeout_s: float = 120.0, split: bool | None = None
+    here: Sequence[Job], there: Sequence[Job], *, timeout_s: float = 600.0, split: bool | None = None
 ) -> bool:
     """Run ``here`` in this process and ``there`` in a forked child at the same time.
 
