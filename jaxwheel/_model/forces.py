@@ -129,7 +129,7 @@ def contact_integrals(g, soil, wheel, options, rates, shear=seed_shear, normal_o
     (rows, order) (:func:`_block_nodes`), so the traced graph has one stress chain per
     block (three at most) and never concatenates node arrays: XLA fuses each chain into
     a few passes, where concatenated rows materialised every intermediate (the
-    evaluation was memory-bound; benchmarks/RESULTS.md, "Fusion"). Returns, for the
+    evaluation was memory-bound; docs/development.md). Returns, for the
     front and the rear arc, ∫(τ sinθ + σ cosθ), ∫τ cosθ, ∫σ sinθ, ∫τ; on the flat
     ∫τ/cos²θ and ∫σ_t tanθ/cos²θ, and σ_t; with τ_y also ∫τ_y, ∫τ_y sinθ (both arcs)
     and ∫τ_y/cos²θ, ∫τ_y tanθ/cos²θ (flat).

@@ -157,7 +157,7 @@ def _title(study: PaperStudy, what: str) -> str:
 def _panel_title(ax, text: str) -> None:
     """A panel's title at 9 pt, placed at the top of the axes: left to matplotlib, each draw
     measures the y tick labels first to lift it above an offset text these panels lack.
-    The same PNG bytes; 0–12 % less CPU (benchmarks/RESULTS.md)."""
+    The same PNG bytes; 0–12 % less CPU."""
     ax.set_title(text, fontsize=9, y=1.0)
 
 
@@ -166,8 +166,7 @@ def _figure(rows: int, cols: int, figsize, *, left, right, bottom, top, wgap=0.0
 
     Fixed, not matplotlib's constrained layout: that measures every panel's labels,
     legends and titles twice before the figure is drawn, and took 35 % of the figures'
-    time (the six figures' sum: 2.34 s with it, 1.67 s without; ``python -m
-    benchmarks.paper_figures``, benchmarks/RESULTS.md). What the figures
+    time (the six figures' sum: 2.34 s with it, 1.67 s without, in a warm process). What the figures
     hold is fixed by the study (four wheels, these fonts and sizes), so fixed room holds
     it: tests/test_paper_cli.py checks, for two studies, that no text leaves the canvas
     and that no panel's labels, title or legend run into another's.
@@ -467,8 +466,7 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
 #: The figures drawn by the second process when :func:`make_figures` splits them, chosen
 #: so that both halves cost about the same: fig 3 (four panels, 0.44 s in a warm process),
 #: fig 6 and fig 8 (0.16–0.18 s each), against fig 4 (0.47 s), fig 5 (0.25 s) and fig 7
-#: (0.17 s) here; 0.77–0.83 s against 0.87–0.91 s (``python -m benchmarks.paper_figures``;
-#: benchmarks/RESULTS.md).
+#: (0.17 s) here; 0.77–0.83 s against 0.87–0.91 s.
 SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
 _DRAWERS = (fig_stress, fig_deflection, fig_sinkage, fig_drawbar_pull, fig_torque, fig_efficiency)
 #: Each figure's file name (:data:`FIGURES`) → the function that draws it, ``(study, path)``.

@@ -1,7 +1,7 @@
 """Run two lists of independent jobs at once: one in this process, one in a forked child.
 
 Why: ``jaxwheel paper`` spends most of a warm run drawing its six figures (2–3 s of
-matplotlib, one core; benchmarks/RESULTS.md). Python threads do
+matplotlib, one core). Python threads do
 not help (matplotlib holds the GIL while it draws), and a fresh worker process would pay
 Python's, numpy's and matplotlib's import again. A child forked once the study is
 computed has all of that already, so it starts drawing at once, on the second core.
