@@ -5,7 +5,8 @@ YNNPACK fusion takes its operands from memory, so every quadrature row's σ, j a
 were written out and read back before the Gauss sums: the force integrals ran at
 memory speed. ``xla_cpu_experimental_ynn_fusion_type=""`` (no YNNPACK fusion types)
 lets XLA fuse each row's whole chain into its reduction; the default sweep ran
-×1.45–1.67 faster in the same process, with the same values to rounding (docs/development.md, "Compiler options per program").
+×1.45–1.67 faster in the same process, with the same values to rounding
+(docs/development.md, "Compiler options per program").
 
 The option is passed per program (``jax.jit(..., compiler_options=...)``), never
 through ``XLA_FLAGS``: the user's other programs keep XLA's defaults. A jaxlib that
@@ -19,8 +20,9 @@ profile="latency")`` adds :data:`LATENCY_OPTIONS`, XLA's legacy loop emitters in
 of its MLIR fusion emitters and LLVM at -O0. On a vmapped value-and-gradient program
 of the optimiser's kind that cut XLA's compilation from 9.3 s to 5.6 s (it runs in 1.65
 instead of 1.13 ms a call), and on a 10⁴-point sweep from 4.3 s to 2.0 s, but that sweep
-then ran 218 µs a point instead of 40 (docs/development.md, "Compile profiles"). So "latency" is for programs that run few lanes a few times,
-where compilation is the whole cost: the optimiser's and the CLI applications'
+then ran 218 µs a point instead of 40 (docs/development.md, "Compile profiles"). So
+"latency" is for programs that run few lanes a few times, where compilation is the
+whole cost: the optimiser's and the CLI applications'
 programs (``optimize``, ``jaxwheel.apps``). The library's sweeps stay "throughput".
 """
 

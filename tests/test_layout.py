@@ -64,7 +64,5 @@ def test_optimize_installs_under_the_jaxwheel_name_only():
     cfg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     assert cfg["package-dir"] == {"jaxwheel.optimize": "optimize"}
     assert "optimize" not in cfg["packages"] and "benchmarks" not in cfg["packages"]
-    proc = subprocess.run(
-        [sys.executable, "-c", "import optimize"], cwd=ROOT, capture_output=True, text=True
-    )
+    proc = subprocess.run([sys.executable, "-c", "import optimize"], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode != 0 and "jaxwheel.optimize" in proc.stderr

@@ -18,8 +18,9 @@ TRIG_OPTIONS = ("auto", "xla", "polynomial")
 #: Batched calls with at least this many points trace the polynomial trig under
 #: ``trig="auto"``: the one-shot break-even, where the run time the polynomials save
 #: (48 → 29 µs a point in float64) has paid for the compile time they add (11 s for a
-#: sweep program), measured at 5.7·10⁵ points (docs/development.md, "Trig per program"). A program run again, or loaded from a
-#: compilation cache, is worth ``trig="polynomial"`` at any size.
+#: sweep program), measured at 5.7·10⁵ points (docs/development.md, "Trig per program").
+#: A program run again, or loaded from a compilation cache, is worth
+#: ``trig="polynomial"`` at any size.
 POLYNOMIAL_TRIG_POINTS = 500_000
 #: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
 #: records of the seed model keep the keys they always had. ``trig`` changes no value
