@@ -93,7 +93,7 @@ def _newton_in_cell(g_dg, steps, a, b, x, lo, g_lo, first_cell):
 
 def first_root_newton(g_dg, lo, hi, scan_points, newton_steps, coarse_g, coarse_g_dg, coarse_steps):
     """Scan and ``coarse_steps`` Newton steps on ``coarse_g``, then ``newton_steps`` on
-    ``g_dg`` in the widened scan cell (jaxwheel ``_bracket_and_newton``); (x, found)."""
+    ``g_dg`` in the widened scan cell (jaxwheel ``_solver.bracket.bracket_and_newton``); (x, found)."""
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         a, b, ga, gb, found = _scan(coarse_g, lo, hi, scan_points)
         g_lo = np.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
@@ -166,7 +166,7 @@ def _secant_in_cell(g_fn, steps, a, b, x, prev, slope, lo, g_lo, log_lane):
 def first_root_secant(g, lo, hi, scan_points, secant_steps, coarse_g, coarse_steps):
     """Scan and ``coarse_steps`` secant steps on ``coarse_g``, then ``secant_steps`` on
     ``g`` in the widened scan cell, the first a chord step with the coarse slope
-    (jaxwheel ``_bracket_and_secant``); plain evaluations only; (x, found)."""
+    (jaxwheel ``_solver.bracket.bracket_and_secant``); plain evaluations only; (x, found)."""
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         a, b, ga, gb, found = _scan(coarse_g, lo, hi, scan_points)
         g_lo = np.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
