@@ -22,7 +22,7 @@ tan at all (tests/test_trig.py counts them).
 The polynomials:
 
 On XLA's CPU backend ``jnp.sin`` and ``jnp.cos`` cost about 7 ns an element in float64
-(``exp`` 2 ns, a fused add 0.9 ns; benchmarks/RESULTS.md, "Transcendentals"), and the
+(``exp`` 2 ns, a fused add 0.9 ns; docs/performance.md, "trig"), and the
 contact integrals take about ten of them per quadrature node: they were most of the
 dynamic solve's time. The functions here compute the same values from a Cody–Waite
 reduction by π/2 and the Taylor polynomials of sin and cos on [−π/4, π/4], all in

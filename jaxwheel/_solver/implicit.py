@@ -14,7 +14,7 @@ the root (the dynamic solve: the section forces at the rut depth, of which g = F
 is one). Differentiating the root finder's implicit VJP and h separately linearises g
 twice at the same point: once in the finder's backward pass, once inside h, which
 computes F_z again. :func:`solve_and_evaluate` instead linearises h once and takes both
-cotangents from it (docs/model.md, "Speed of one evaluation"):
+cotangents from it (docs/model.md, "Solvers"):
 
     ȳ·dy/da = ȳ·∂h/∂a + x̄_tot·dx*/da,   x̄_tot = x̄ + ȳ·∂h/∂x,
     dx*/da = −(∂g/∂x)⁻¹ ∂g/∂a,
