@@ -60,7 +60,8 @@ _ALL = (
         "dynamic_equilibrium",
         "no dynamic sinkage in range",
         "no dynamic equilibrium in the sinkage range searched: z <= r (below the axle) for the "
-        "seed model, z <= D (the wheel buried to its top) for the 3-D model (ModelOptions.lateral set)",
+        "seed model, z <= D (the wheel buried to its top) for the 3-D model (ModelOptions.lateral set); "
+        "a root pair closer than one cell of the sinkage scan (ModelOptions.scan_points) is not resolved",
         reported_when=False,
     ),
     Reason(

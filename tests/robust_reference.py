@@ -118,10 +118,14 @@ def contact_angles(theta_f, lam, a_0, a_1, slip, D):
     return z, theta_r, theta_m
 
 
-def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper"):
+def patch_forces_quad(
+    theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper", rut=None
+):
     """F_z (eq 13), H (eq 14) and R_c (eq 15) [N] at entry angle θ_f, scipy adaptive quadrature.
 
-    ``soil`` is (c, φ, k_c, k_φ, n, k). One case at a time (Python floats).
+    ``soil`` is (c, φ, k_c, k_φ, n, k). One case at a time (Python floats). ``rut``: the
+    flat section's rut depth z − δ_t [m] where it lies below the resolution of z (stiff
+    clays: ~1e-20 m); by default r(1 − cos θ_f) − δ_t.
     """
     r = D / 2
     z, theta_r, theta_m = contact_angles(theta_f, lam, a_0, a_1, slip, D)
@@ -156,7 +160,7 @@ def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t,
             out[kind] += r * b * piece(theta_r, -theta_t, "rear_formula", kind)
     if l_t > 0:
         c, phi, k_c, k_phi, n, k = soil
-        sigma_t = (k_c / min(l_t, b) + k_phi) * max(z - delta_t, 0.0) ** n
+        sigma_t = (k_c / min(l_t, b) + k_phi) * max(z - delta_t if rut is None else rut, 0.0) ** n
         out["Fz"] += sigma_t * b * l_t
         # Flat section shear (eq 14, second term): x = (r − δ_t) tan θ along the flat.
         j_t = r * ((theta_f - theta_t) - (1 - slip) * (math.sin(theta_f) - math.sin(theta_t)))
@@ -169,11 +173,14 @@ def patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t,
     return out
 
 
-def vertical_force_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper"):
+def vertical_force_quad(
+    theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper", rut=None
+):
     """F_z [N] (eq 13) at entry angle θ_f by scipy adaptive quadrature (one case); the
     shear displacement of ``braking="kinematic"`` for s < 0 on request (F_z has no flat
     shear term, so only the arcs' j matters)."""
-    return patch_forces_quad(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking)["Fz"]
+    args = (theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking, rut)
+    return patch_forces_quad(*args)["Fz"]
 
 
 def _gl(order=64):
@@ -191,8 +198,11 @@ def _nodes(lo, hi, u, w, singular):
     return lo[..., None] + span * u, span * w
 
 
-def vertical_force_grid(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, order=64):
-    """F_z [N] for an array of θ_f (one design), Gauss–Legendre with edge substitution."""
+def vertical_force_grid(
+    theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, order=64, braking="paper"
+):
+    """F_z [N] for an array of θ_f (one design), Gauss–Legendre with edge substitution
+    (``braking`` as in :func:`patch_forces_quad`)."""
     theta_f = np.asarray(theta_f, float)
     r = D / 2
     u, w = _gl(order)
@@ -203,7 +213,7 @@ def vertical_force_grid(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_
     def piece(lo, hi, section, singular):
         th, wt = _nodes(lo, np.maximum(hi, lo), u, w, singular)
         geo = (theta_f[..., None], theta_r[..., None], theta_m[..., None], theta_t, z[..., None])
-        s, tau = _stresses(th, *geo, delta_t, l_t, slip, soil, D, b, section)
+        s, tau = _stresses(th, *geo, delta_t, l_t, slip, soil, D, b, section, braking)
         return np.sum(wt * (tau * np.sin(th) + s * np.cos(th)), axis=-1)
 
     Fz = r * b * (piece(tm, theta_f, "front_peak", "hi") + piece(t_t, tm, "rear_formula", None))
@@ -213,3 +223,10 @@ def vertical_force_grid(theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_
     rear_lo = np.minimum(theta_r, -t_t)
     Fz = Fz + r * b * piece(rear_lo, -t_t, "rear_formula", "lo")
     return Fz
+
+
+def sign_changes(theta_f, F, W):
+    """θ_f of the grid cells where F_z − W changes sign (left ends): the roots a fine scan
+    resolves, smallest first."""
+    g = np.sign(np.asarray(F) - W)
+    return np.asarray(theta_f)[np.flatnonzero(g[:-1] != g[1:])]

@@ -185,7 +185,6 @@ def test_library_validation_message_reaches_the_user(capsys, monkeypatch):
 # --- the sub-commands that exist: bad values and files ------------------------------
 
 
-@pytest.mark.skipif("paper" not in SUBCOMMANDS, reason="paper sub-command not on this branch")
 @pytest.mark.parametrize("argv", [["--stress-slip", "5"], ["--gravity", "jupiter"]])
 def test_paper_bad_values(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -194,7 +193,6 @@ def test_paper_bad_values(argv, capsys, tmp_path, monkeypatch):
     _assert_one_error_line(err, argv[1])
 
 
-@pytest.mark.skipif("optimize-pressure" not in SUBCOMMANDS, reason="optimize-pressure not on this branch")
 @pytest.mark.parametrize("argv", [["--mass", "-1"], ["--mass", "nan"]])
 def test_optimize_pressure_bad_values(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -203,7 +201,6 @@ def test_optimize_pressure_bad_values(argv, capsys, tmp_path, monkeypatch):
     _assert_one_error_line(err, argv[0])
 
 
-@pytest.mark.skipif("fit" not in SUBCOMMANDS, reason="fit sub-command not on this branch")
 def test_fit_missing_and_bad_files(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     missing = tmp_path / "missing.csv"

@@ -1,4 +1,4 @@
-"""Edges a new user finds (issue 11): each gives a clear error or an honest flag."""
+"""Edges a new user finds: each gives a clear error or an honest flag."""
 
 from __future__ import annotations
 
@@ -41,11 +41,24 @@ def test_outside_the_tested_domain_is_flagged_not_hidden(paper):
     assert float(steep.DP) > 10 * float(load.W)  # what the equations give there
 
 
+#: Tested-domain rows of quantities the valid-range table bounds only through their parts:
+#: b/D ∈ (0, ∞) follows from the rows D ∈ (0, ∞) and b ∈ (0, ∞).
+DERIVED_VALID = {("Wheel", "b/D"): ((("Wheel", "D"), ("Wheel", "b")), 0.0, math.inf)}
+
+
 def test_tested_domain_rows_are_inside_the_valid_ranges():
-    """Every tested-domain row names a quantity of the valid-range table, with an interval
-    inside the valid one (the tested domain is a subset of the valid domain)."""
+    """Every tested-domain row names a quantity of the valid-range table, or a ratio of two
+    of them (listed in DERIVED_VALID), with an interval inside the valid one (the tested
+    domain is a subset of the valid domain)."""
     valid = {(r.owner, r.name): r for r in jw.PARAMETER_RANGES}
+    missing = set()
     for row in jw.TESTED_DOMAIN:
-        if (row.owner, row.name) in valid:
-            v = valid[(row.owner, row.name)]
-            assert v.lo <= row.lo and row.hi <= v.hi, row.name
+        key = (row.owner, row.name)
+        if key in valid:
+            lo, hi = valid[key].lo, valid[key].hi
+        else:
+            missing.add(key)
+            parts, lo, hi = DERIVED_VALID[key]
+            assert all(p in valid and valid[p].lo == 0.0 and valid[p].hi == math.inf for p in parts)
+        assert lo <= row.lo and row.hi <= hi, row.name
+    assert missing == set(DERIVED_VALID)  # no row left unchecked, no stale exemption

@@ -235,6 +235,21 @@ def test_report_contains_verdicts(run_dir):
     assert "report: 15 claims" in text
 
 
+def _closed_trapezoid(th, f, hi):
+    """Trapezoid rule over [th[0], hi]: a section's samples (half-open on the right) and
+    its end value at ``hi`` extrapolated linearly from the last two, so the rule keeps its
+    O(h²) error instead of losing the last interval (O(h))."""
+    if hi > th[-1]:
+        f_end = f[-1] + (f[-1] - f[-2]) * (hi - th[-1]) / (th[-1] - th[-2])
+        th, f = np.append(th, hi), np.append(f, f_end)
+    return np.trapezoid(f, th)
+
+
+#: Closed-trapezoid integrals of the 6000-point profile against W and H: measured at most
+#: 7.9e-9 (F_z) and 1.1e-8 (H), P_w = 10000 Pa; O(h²), 1.8e-7 at 1500 points.
+PROFILE_TOL = 5e-8
+
+
 def test_stress_profile_integrates_to_the_load(run_dir):
     """Independent check: trapezoid integrals of the profile reproduce F_z = W and H."""
     soil, wheels, load = jw.paper_case()
@@ -246,19 +261,21 @@ def test_stress_profile_integrates_to_the_load(run_dir):
         dt, lt = float(res.static.delta_t), float(res.static.l_t)
         Fz, H = 0.0, 0.0
         for code in np.unique(prof.section):
-            sel = prof.section == code
+            sel = np.flatnonzero(prof.section == code)
             th, sg, ta = prof.theta[sel], prof.sigma[sel], prof.tau[sel]
+            hi = (
+                prof.theta[sel[-1] + 1] if sel[-1] + 1 < prof.theta.size else th[-1]
+            )  # the next section's start
             if code == 1:  # flat: uniform σ_t over l_t, shear over x = (r − δ_t) tan θ
                 assert np.ptp(sg) == 0.0
                 Fz += sg[0] * b * lt
-                H += (r - dt) * b * np.trapezoid(ta / np.cos(th) ** 2, th)
+                H += (r - dt) * b * _closed_trapezoid(th, ta / np.cos(th) ** 2, hi)
             else:
-                Fz += r * b * np.trapezoid(ta * np.sin(th) + sg * np.cos(th), th)
+                Fz += r * b * _closed_trapezoid(th, ta * np.sin(th) + sg * np.cos(th), hi)
                 extra = -sg * np.sin(th) if code == 0 else 0.0
-                H += r * b * np.trapezoid(ta * np.cos(th) + extra, th)
-        # the sections are sampled half-open: the missing end intervals cost O(1/n)
-        assert Fz == pytest.approx(float(load.W), rel=2e-3)
-        assert H == pytest.approx(float(res.H), rel=2e-3)
+                H += r * b * _closed_trapezoid(th, ta * np.cos(th) + extra, hi)
+        assert Fz == pytest.approx(float(load.W), rel=PROFILE_TOL)
+        assert H == pytest.approx(float(res.H), rel=PROFILE_TOL)
         assert prof.theta[0] == pytest.approx(prof.theta_r if prof.has_rear_arc else -prof.theta_t)
         assert prof.theta[-1] == pytest.approx(prof.theta_f)
     unsolved = stress_profile(soil, wheels[0], load, 0.3)

@@ -14,8 +14,9 @@ examples of each property is in its ``@settings``.
 What is checked against the independent numpy/scipy model in ``robust_reference.py``:
 the static flags (feasible, rigid, bottomed out), δ_t and max_load, the dynamic flag
 (an F_z = W root below the axle), F_z at the solved θ_f. Draws whose load lies within
-the resolution band of the library's coarse bracket scan are skipped for the flag
-checks; that band is a known limitation, pinned by an xfail test below.
+the resolution band of the library's coarse bracket scan are left out of the flag checks
+and counted (``MAX_BAND``: none fall in it); lanes where a root pair lies inside one cell
+of the dynamic scan are pinned by strict xfails in ``tests/test_core_balance.py``.
 """
 
 from __future__ import annotations
@@ -33,9 +34,20 @@ from hypothesis import strategies as st
 import jaxwheel as jw
 
 BATCH = 48
-#: Lanes per example on which the independent F_z quadrature must actually run (seen: 23–48
-#: of 48; the rest lack a dynamic root or have a shear reversal, where it is skipped).
+#: Lanes per example on which the independent F_z quadrature must actually run (the rest
+#: lack a static or dynamic root).
 MIN_QUAD = BATCH // 4
+#: Independent F_z at the library's θ_f against W, relative to the section forces: measured
+#: at most 5.9e-6 driving and 7.0e-5 braking (shear reversals included) over the examples.
+FZ_TOL_DRIVING = 1e-5
+FZ_TOL_BRAKING = 2e-4
+#: Lanes per example in the dynamic scan's resolution band (left out of the flag check):
+#: measured 0 of 48 in every example of both properties; the band's width beyond its ±1e-3
+#: margins (the true maximum of F_z above the scan's largest value) is 0 on every lane, as
+#: F_z rises to the axle there. Lanes where it does not: tests/test_core_balance.py.
+MAX_BAND = 2
+#: max_load (the 2 × 128-point static scan) below the independent maximum: at most 2.0e-5.
+MAX_LOAD_TOL = 1e-4
 OPTIONS = jw.ModelOptions()
 #: Scan points of the static checks' exclusion band: coarser than the library's 2 × 128-point
 #: static scan, so the band excluded is a superset of the library's (the value the static
@@ -163,21 +175,6 @@ def _scan_band(values_on_scan: np.ndarray, fine_max: float) -> tuple[float, floa
     return max(values_on_scan.max(), 0.0) * (1 - 1e-3), fine_max * (1 + 1e-3)
 
 
-def _shear_reverses(theta_f, theta_r, theta_t, delta_t, D, slip) -> bool:
-    """Does j (eqs 11–12, ``braking="paper"``) change sign inside the contact patch?"""
-    r = D / 2
-    arcs = np.concatenate(
-        [np.linspace(theta_t, theta_f, 2001)[:-1], np.linspace(min(theta_r, -theta_t), -theta_t, 500)]
-    )
-    j_arc = r * ((theta_f - arcs) - (1 - slip) * (np.sin(theta_f) - np.sin(arcs)))
-    flat = np.linspace(-theta_t, theta_t, 500)
-    j_t = r * ((theta_f - theta_t) - (1 - slip) * (np.sin(theta_f) - np.sin(theta_t)))
-    j_flat = j_t + slip * (r * np.sin(theta_t) - (r - delta_t) * np.tan(flat))
-    j = np.concatenate([j_arc, j_flat])
-    j = j[np.abs(j) > 1e-12 * r]
-    return bool(np.any(np.sign(j) != np.sign(j[0])))
-
-
 def _check_dynamic_flag(p, soil, wheel, load, slip, i, checked):
     """dynamic_equilibrium ⟺ max_θf F_z(θ_f) ≥ W on θ_f ∈ [θ_t, π/2] (independent F_z)."""
     s, D, b = _lane_args(soil, wheel, i)
@@ -196,27 +193,35 @@ def _check_dynamic_flag(p, soil, wheel, load, slip, i, checked):
     if not lo <= W <= hi:
         assert found == (fine.max() >= W), (i, found, fine.max(), W)
         checked["dynamic"] += 1
+    else:
+        checked["band"] += 1
+    # The band's width beyond its 1e-3 margins: how far the true maximum of F_z lies above
+    # the largest value the scan sees (0 where F_z is monotone: both are F_z at the axle).
+    if fine.max() > 0:
+        checked["gap"] = max(checked["gap"], 1 - max(scan.max(), 0.0) / fine.max())
     if found:
         # F_z at the library's θ_f by adaptive quadrature, relative to the section forces
         # (braking on a cohesive soil the shear pulls the front arc down, F_z,front < 0,
-        # and W can be a small difference of two large section forces). Where the shear
-        # displacement j changes sign inside the patch (braking only), τ flips from
-        # −(c + σ tan φ) to +(c + σ tan φ) over Δj ≈ k, nearly a step between the fixed
-        # Gauss points; the library's F_z is then off by up to a few per cent (a core
-        # issue, pinned by test_braking_quadrature_resolves_the_shear_reversal) and the
-        # check is skipped. Elsewhere the 24-point rules agree to ~4e-6 driving, 1.5e-4
-        # braking.
-        if _shear_reverses(float(p.theta_f[i]), float(p.theta_r[i]), tt, dt, D, float(slip[i])):
-            checked["reversal"] += 1
-            return
+        # and W can be a small difference of two large section forces), shear reversals
+        # included (the library cuts every section at the zeros of j).
         Fz = ref.vertical_force_quad(float(p.theta_f[i]), *geo)
         sec = p.sections
         scale = abs(float(sec.Fz_front[i])) + abs(float(sec.Fz_flat[i])) + abs(float(sec.Fz_rear[i]))
-        tol = 1e-5 if slip[i] >= 0 else 1e-3  # braking without reversal: up to 1.5e-4 seen
-        assert abs(Fz - W) <= tol * max(scale, W), repr(
+        err = abs(Fz - W) / max(scale, W)
+        key = "err_drive" if slip[i] >= 0 else "err_brake"
+        checked[key] = max(checked[key], err)
+        assert err <= (FZ_TOL_DRIVING if slip[i] >= 0 else FZ_TOL_BRAKING), repr(
             (i, Fz, W, scale, s, D, b, float(slip[i]), tt, dt, lt)
         )
         checked["quad"] += 1
+
+
+def _check_counts(checked):
+    """The draws exercise the checks (not skip them), and the lanes left out of the dynamic
+    flag's check (in the scan's resolution band) stay few."""
+    assert checked["static"] >= BATCH // 2 and checked["dynamic"] >= BATCH // 4, checked
+    assert checked["quad"] >= MIN_QUAD, checked
+    assert checked["band"] <= MAX_BAND, checked
 
 
 @settings(max_examples=6, **SETTINGS)
@@ -228,7 +233,7 @@ def test_flexible_wheels(designs):
     p = _np(jw.performance(soil, wheel, load, slip))
     _check_finite_and_balanced(p, load, slip)
     v = p.validity
-    checked = dict(static=0, dynamic=0, quad=0, reversal=0)
+    checked = dict(static=0, dynamic=0, quad=0, band=0, gap=0.0, err_drive=0.0, err_brake=0.0)
     for i in range(BATCH):
         s, D, b = _lane_args(soil, wheel, i)
         W, P_w, h = float(load.W[i]), float(wheel.P_w[i]), float(wheel.h[i])
@@ -244,7 +249,11 @@ def test_flexible_wheels(designs):
         if not r["rigid"] and not bool(v.rigid[i]):
             # max_load: the library's 2 x 128-point scan is a lower bound of the true maximum.
             ml = float(p.static.max_load[i])
-            assert r["max_load"] * (1 - 2e-2) <= ml <= r["max_load"] * (1 + 1e-9), (i, ml, r["max_load"])
+            assert r["max_load"] * (1 - MAX_LOAD_TOL) <= ml <= r["max_load"] * (1 + 1e-9), (
+                i,
+                ml,
+                r["max_load"],
+            )
             no_root = not math.isfinite(r["theta_t"])
             if not bool(v.static_equilibrium[i]) and not in_band and no_root:
                 # The reason text points at max_load: it must explain the flag where there is
@@ -274,11 +283,7 @@ def test_flexible_wheels(designs):
             assert not bool(v.bottomed_out[i])
         if bool(v.static_equilibrium[i]):
             _check_dynamic_flag(p, soil, wheel, load, slip, i, checked)
-    # The draws must exercise the checks, not skip them.
-    assert checked["static"] >= BATCH // 2 and checked["dynamic"] >= BATCH // 4, checked
-    # ... and the independent F_z quadrature must run on a stated share of the lanes
-    # (it is skipped on lanes whose shear displacement reverses).
-    assert checked["quad"] >= MIN_QUAD, checked
+    _check_counts(checked)
 
 
 @settings(max_examples=6, **SETTINGS)
@@ -291,7 +296,7 @@ def test_rigid_wheels(designs):
     _check_finite_and_balanced(p, load, slip)
     v = p.validity
     assert np.all(np.asarray(v.rigid)) and not np.any(np.asarray(v.bottomed_out))
-    checked = dict(static=0, dynamic=0, quad=0, reversal=0)
+    checked = dict(static=0, dynamic=0, quad=0, band=0, gap=0.0, err_drive=0.0, err_brake=0.0)
     for i in range(BATCH):
         s, D, b = _lane_args(soil, wheel, i)
         W = float(load.W[i])
@@ -304,8 +309,8 @@ def test_rigid_wheels(designs):
             z0 = ref.rigid_sinkage(W, s["k_c"], s["k_phi"], s["n"], D, b)
             assert float(p.static.z0[i]) == pytest.approx(z0, rel=1e-12)
             _check_dynamic_flag(p, soil, wheel, load, slip, i, checked)
-    assert checked["static"] == BATCH and checked["dynamic"] >= BATCH // 4, checked
-    assert checked["quad"] >= MIN_QUAD, checked
+    assert checked["static"] == BATCH
+    _check_counts(checked)
 
 
 def _dp_objective(soil, wheel, load, slip):
@@ -320,18 +325,11 @@ _value_and_grad = jax.value_and_grad(_dp_objective, argnums=(0, 1, 2, 3), has_au
 
 
 @settings(max_examples=2, **SETTINGS)
-@given(
-    LANES_ST.map(
-        lambda lanes: [{**d, "soil": {**d["soil"], "lam": max(d["soil"]["lam"], 1e-3)}} for d in lanes]
-    )
-)
+@given(LANES_ST)
 def test_gradients_finite_on_valid_results(designs):
     """Reverse-mode gradients (2 examples × 16 flexible designs × 3 slips) of DP, T, z, R, η with
-    respect to every soil, wheel and load field and the slip are finite on valid lanes.
-
-    λ ≥ 1e-3 here: at λ = 0 the gradient is NaN (pinned by
-    ``test_gradient_at_zero_rebound_is_finite`` below, a core issue).
-    """
+    respect to every soil, wheel and load field and the slip are finite on valid lanes, λ = 0
+    included (its NaN-safe square root: ``test_gradient_at_zero_rebound_is_finite``)."""
     soil, wheel, load, slip = _batch(designs, rigid=False)
     (value, keep), grads = _value_and_grad(soil, wheel, load, jnp.asarray(slip))
     keep = np.asarray(keep)
@@ -564,7 +562,7 @@ def test_static_sinkage_jumps_at_the_rigid_cut():
     assert z_above < 0.5 * z_below  # a 0.2 % heavier load sinks the wheel less than half as deep
 
 
-# --- known limitations of the library, pinned (strict xfail: they turn red when fixed) --
+# --- edge cases the library once got wrong, held by regression tests -------------------
 
 
 def test_static_equilibrium_near_max_load_is_found():

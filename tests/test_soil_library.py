@@ -11,6 +11,7 @@ import math
 import jax
 import numpy as np
 import pytest
+import robust_reference as ref
 
 import jaxwheel as jw
 from jaxwheel._params import soil_library as lib
@@ -177,7 +178,9 @@ def library_results():
 
 # Stiff clays with small n (heavy/lean clay, n <= 0.2) have rut depths ~1e-20 m, below the
 # float64 resolution of z; the dynamic solve works in the rut depth itself, and the balance
-# is checked below like every other lane.
+# is checked below like every other lane. F_z by the independent quadrature against W,
+# relative to the section forces: measured at most 2.9e-8 (heavy clay, rigid wheel).
+FZ_TOL = 1e-7
 _LANES = [pytest.param(name, kind, id=f"{name}-{kind}") for kind in ("flexible", "rigid") for name in NAMES]
 
 
@@ -194,8 +197,18 @@ def test_performance_on_every_soil_is_finite_or_flagged(library_results, name, k
         assert bool(lane.validity.rigid)
     if bool(lane.valid):
         assert all(math.isfinite(v) for v in values), values
-        # Independent of the solver's own flag: the vertical balance F_z = W holds.
-        assert abs(float(lane.Fz) - load.W) <= 1e-8 * load.W, float(lane.Fz)
+        # Independent of the solver: F_z at its θ_f by adaptive quadrature of eq 13
+        # (tests/robust_reference.py), relative to the section forces, against W.
+        soil = lib.SOILS[name].soil()
+        soil_t = tuple(float(getattr(soil, k)) for k in ("c", "phi", "k_c", "k_phi", "n", "k"))
+        st = lane.static
+        Fz = ref.vertical_force_quad(
+            float(lane.theta_f), soil_t, float(soil.lam), float(soil.a_0), float(soil.a_1), 0.2, 0.1,
+            float(st.theta_t), float(st.delta_t), float(st.l_t), 0.2, rut=float(lane.z_flat),
+        )  # fmt: skip
+        sec = lane.sections
+        scale = max(sum(abs(float(x)) for x in (sec.Fz_front, sec.Fz_flat, sec.Fz_rear)), load.W)
+        assert abs(Fz - load.W) <= FZ_TOL * scale, (Fz, float(lane.Fz))
     else:
         assert lane.validity.reasons(), "invalid without a reason"
         if not all(math.isfinite(v) for v in values):
