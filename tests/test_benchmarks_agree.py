@@ -2,7 +2,8 @@
 
 The SciPy reference (adaptive quad per contact section, brentq roots, one point at a
 time, no jaxwheel import) doubles as the core's independent check: a flexible wheel
-(P_w = 5000 Pa, θ_t ≈ 25°), a nearly rigid flexible one (P_w = 10000 Pa, θ_t ≈ 0.59°),
+(P_w = 5000 Pa, θ_t ≈ 25°), the paper's bottomed-out wheel (P_w = 2500 Pa, δ_t > h: DP, T, η,
+H, R_c, R_w of a flagged lane), a nearly rigid flexible one (P_w = 10000 Pa, θ_t ≈ 0.59°),
 an explicitly rigid wheel, driving and braking slip under both braking readings and
 both torque readings. The NumPy reference uses the same Gauss–Legendre row table (the
 front arc cut at θ_m and, braking, every section cut at the zeros of j) and the same root
@@ -33,10 +34,18 @@ NUMPY_TOLERANCE = agree.NUMPY_TOLERANCE
 
 CASES = {
     # name: (wheel, options); each compiles one jw.sweep of (2 designs or 1) × 6 slips.
-    "flexible": (jw.Wheel(D=0.2, b=0.1, P_w=np.array([5000.0, 10000.0]), h=0.05, k_e=7.0), jw.ModelOptions()),
+    # P_w = 2500 Pa bottoms out (δ_t > h: flagged, its numbers computed), 5000 Pa is
+    # clearly flexible, 10000 Pa nearly rigid.
+    "flexible": (
+        jw.Wheel(D=0.2, b=0.1, P_w=np.array([2500.0, 5000.0, 10000.0]), h=0.05, k_e=7.0),
+        jw.ModelOptions(),
+    ),
     "rigid": (jw.Wheel.rigid_wheel(D=0.2, b=0.1), jw.ModelOptions()),
     "braking-kinematic-tread": (jw.paper_wheel(5000.0), jw.ModelOptions(braking="kinematic", torque="tread")),
 }
+
+#: The clearly flexible and the nearly rigid wheel: the peer checks of the solvers and cuts.
+FLEX_PAIR = jw.Wheel(D=0.2, b=0.1, P_w=np.array([5000.0, 10000.0]), h=0.05, k_e=7.0)
 
 
 def _design(wheel, i):
@@ -66,6 +75,8 @@ def test_scipy_reference_agrees(case):
         ]
     ref = {f: np.array([[p[f] for p in row] for row in res]).reshape(np.shape(out.z)) for f in res[0][0]}
     assert np.all(ref["dynamic_equilibrium"]) and np.all(ref["static_equilibrium"])
+    if name == "flexible":  # the first design is the bottomed-out wheel
+        assert np.all(np.asarray(out.validity.bottomed_out)[0]) and not np.any(out.validity.bottomed_out[1:])
     worst = agree.check(f"scipy ({name})", agree.errors(out, ref, float(load.W), 0.1))
     assert worst < agree.TOLERANCE
     # The cases exercise what they claim: η is NaN exactly for braking slip.
@@ -86,7 +97,7 @@ def test_numpy_reference_agrees(case):
 def test_numpy_reference_illinois_agrees(soil, load):
     """The peer's Illinois solve (the solver before issue 11) against jaxwheel's, braking
     and driving, on the flexible and the nearly rigid wheel."""
-    wheel, _ = CASES["flexible"]
+    wheel = FLEX_PAIR
     options = jw.ModelOptions(solver="illinois", scan_points=32, braking="kinematic")
     out = jw.sweep(soil, wheel, load, SLIPS, options)
     with np.errstate(all="ignore"):
@@ -119,7 +130,7 @@ def test_numpy_reference_shear_cuts_agree(soil, load):
     its rows there as jaxwheel does (the cuts checked to be open, not vacuous) and agrees
     to rounding: kinematic braking with the default secant solve and with the Newton solve,
     paper braking with Illinois."""
-    wheel, _ = CASES["flexible"]
+    wheel = FLEX_PAIR
     slips = np.array([-0.07, -0.05, -0.03])
     for kw in (
         dict(braking="kinematic"),

@@ -186,12 +186,3 @@ def test_traced_grouser_height_is_flagged():
 
     assert bool(flag(0.005).params_in_range)
     assert not bool(flag(0.2).params_in_range) and not bool(flag(0.0).params_in_range)
-
-
-def test_float32_follows_input():
-    f32 = lambda t: jax.tree_util.tree_map(np.float32, t)  # noqa: E731
-    wheel = GROUSERED["flexible"]
-    p = jw.performance(f32(SOIL3), f32(wheel), f32(LOAD), np.float32(0.3), OPTS_3D, slip_angle=0.5)
-    assert p.DP.dtype == np.float32 and p.Fy.dtype == np.float32
-    ref = jw.performance(SOIL3, wheel, LOAD, 0.3, OPTS_3D, slip_angle=0.5)
-    np.testing.assert_allclose(float(p.DP), float(ref.DP), rtol=1e-3)

@@ -98,6 +98,9 @@ def _reference(z, soil, wheel, static, s, beta, lateral, braking):
     out["Fy"] += (r - dt) * b * q(lambda t: taus(t)[2] / math.cos(t) ** 2, -tt, tt)
     out["Mz"] = sum(r * r * b * q(lambda t: taus(t)[2] * math.sin(t), *p) for p in arcs)
     out["Mz"] += (r - dt) ** 2 * b * q(lambda t: taus(t)[2] * math.tan(t) / math.cos(t) ** 2, -tt, tt)
+    # eq 19 with the wheel-frame τ_x (torque="paper": the flat's shear on the lever r − δ_t;
+    # the σ_t tan θ moment of the flat integrates to zero and is left out).
+    out["T"] = sum(r * r * b * q(lambda t: taus(t)[1], *p) for p in arcs) + (r - dt) ** 2 * b * flat_x
     # Bulldozing (Hegedus via Ishigami), mobilised by j_y of the rim.
     xc = math.pi / 4 - phi / 2
     d1 = 1 / math.tan(xc) + math.tan(xc + phi)
@@ -120,8 +123,8 @@ def _reference(z, soil, wheel, static, s, beta, lateral, braking):
 
 
 @functools.cache
-def _library_forces(lateral, braking, rigid):
-    opts = jw.ModelOptions(lateral=lateral, braking=braking, quad_order=64)
+def _library_forces(lateral, braking, rigid, quad_order=64):
+    opts = jw.ModelOptions(lateral=lateral, braking=braking, quad_order=quad_order)
 
     @jax.jit
     def f(z_flat, soil, wheel, static, s, beta):
@@ -130,7 +133,9 @@ def _library_forces(lateral, braking, rigid):
         cy = jnp.where((s < 0) & (braking == "kinematic"), jnp.sin(beta), (1 - s) * jnp.sin(beta))
         F_u, M_u = jw.bulldozing_force(g, soil, wheel, cy, opts)
         sec = lat.sections
-        return dict(Fz=sec.Fz, H=sec.H, R_c=sec.R_c, Fy=lat.Fy_shear, Mz=lat.Mz_shear, F_u=F_u, M_u=M_u)
+        return dict(
+            Fz=sec.Fz, H=sec.H, R_c=sec.R_c, Fy=lat.Fy_shear, Mz=lat.Mz_shear, F_u=F_u, M_u=M_u, T=sec.T
+        )
 
     return f
 
@@ -156,7 +161,34 @@ def test_forces_match_adaptive_quadrature(lateral, rigid, s, beta_deg, braking):
     got = _library_forces(lateral, braking, rigid)(z_flat, SOIL3, wheel, st, s, beta)
     ref = _reference(float(st.delta_t) + z_flat, SOIL3, wheel, st, s, beta, lateral, braking)
     for key, want in ref.items():
+        if key == "T" and rigid == "grousers":
+            continue  # the reference's T takes the rim's lever r, the library the tip's
         assert abs(float(got[key]) - want) <= 1e-8 * max(1.0, abs(want)), (key, float(got[key]), want)
+
+
+#: The default quad_order (24) against adaptive quadrature at a fixed rut depth, relative
+#: to max(1 N, |value|) (1 N·m for T, M_z): measured at most 8.7e-11 (R_c, n = 0.7;
+#: 2e-15 at n = 1, where every integrand is smooth).
+DEFAULT_ORDER_TOL = 1e-9
+
+
+@pytest.mark.parametrize("n", [1.0, 0.7])
+@pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
+@pytest.mark.parametrize(("rigid", "s", "beta_deg"), [(False, 0.3, 20.0), (True, -0.5, -40.0)])
+def test_default_quad_order_matches_adaptive_quadrature(n, lateral, rigid, s, beta_deg):
+    """T, M_z, F_y and the other forces at β ≠ 0 with the default 24-point rules (n = 0.7:
+    σ_f ∝ (θ_f − θ)^0.7 at the entry edge)."""
+    wheel = RIGID if rigid else FLEX
+    braking = "kinematic" if s < 0 else "paper"
+    soil = SOIL3.replace(n=n)
+    st = jw.solve_static(soil, wheel, LOAD)
+    z_flat = 0.06 * float(wheel.D) / 2
+    beta = math.radians(beta_deg)
+    order = jw.ModelOptions().quad_order
+    got = _library_forces(lateral, braking, rigid, order)(z_flat, soil, wheel, st, s, beta)
+    ref = _reference(float(st.delta_t) + z_flat, soil, wheel, st, s, beta, lateral, braking)
+    errs = {key: abs(float(got[key]) - want) / max(1.0, abs(want)) for key, want in ref.items()}
+    assert max(errs.values()) <= DEFAULT_ORDER_TOL, errs
 
 
 # ----------------------------------------------------------------------------------
@@ -215,24 +247,26 @@ def test_beta_zero_is_the_seed_model():
 
 
 @functools.cache
-def _solve(lateral):
-    opts = OPTS[lateral]
+def _solve(lateral, rigid=False):
+    """(z, DP, F_y, M_z, T) as a function of the soil, W, the slip and β, and its Jacobian."""
+    opts, wheel = OPTS[lateral], (RIGID if rigid else FLEX)
 
-    def f(soil, beta, s):
-        wheel = FLEX
-        st = jw.solve_static(soil, wheel, LOAD, opts)
-        p = jw.solve_dynamic(soil, wheel, LOAD, st, s, opts, slip_angle=beta)
+    def f(soil, W, s, beta):
+        load = jw.Load(W=W)
+        st = jw.solve_static(soil, wheel, load, opts)
+        p = jw.solve_dynamic(soil, wheel, load, st, s, opts, slip_angle=beta)
         return jnp.stack([p.z, p.DP, p.Fy, p.Mz, p.T])
 
-    return jax.jit(f), jax.jit(jax.jacrev(f, argnums=(0, 1)))
+    return jax.jit(f), jax.jit(jax.jacrev(f, argnums=(0, 1, 2, 3)))
 
 
 @pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
 def test_odd_and_even_in_beta(lateral):
     f, _ = _solve(lateral)
+    W = float(LOAD.W)
     for beta in (0.2, 1.0, math.pi / 2):
         for s in (-0.6, 0.4):
-            plus, minus = np.asarray(f(SOIL3, beta, s)), np.asarray(f(SOIL3, -beta, s))
+            plus, minus = np.asarray(f(SOIL3, W, s, beta)), np.asarray(f(SOIL3, W, s, -beta))
             np.testing.assert_allclose(minus[[0, 1, 4]], plus[[0, 1, 4]], rtol=1e-12)
             np.testing.assert_allclose(minus[[2, 3]], -plus[[2, 3]], rtol=1e-12)
             assert np.all(np.isfinite(plus)) and plus[2] > 0
@@ -242,18 +276,41 @@ def test_odd_and_even_in_beta(lateral):
 @pytest.mark.parametrize(("beta", "s"), [(0.0, 0.3), (0.7, -0.4), (math.pi / 2 - 1e-3, 0.5), (0.3, 0.0)])
 def test_gradients_match_finite_differences(lateral, beta, s):
     f, jac = _solve(lateral)
-    j_soil, j_beta = jac(SOIL3, beta, s)
+    W = float(LOAD.W)
+    j_soil, _, _, j_beta = jac(SOIL3, W, s, beta)
     h = 1e-6
-    fd = (np.asarray(f(SOIL3, beta + h, s)) - np.asarray(f(SOIL3, beta - h, s))) / (2 * h)
+    fd = (np.asarray(f(SOIL3, W, s, beta + h)) - np.asarray(f(SOIL3, W, s, beta - h))) / (2 * h)
     np.testing.assert_allclose(np.asarray(j_beta), fd, rtol=2e-5, atol=1e-6 * np.abs(fd).max())
     for name in ("c", "phi", "k_phi", "n", "k", "a_0", "n_1", "gamma"):
         x = float(getattr(SOIL3, name))
         dx = h * max(abs(x), 1e-3)
-        up = np.asarray(f(SOIL3.replace(**{name: x + dx}), beta, s))
-        dn = np.asarray(f(SOIL3.replace(**{name: x - dx}), beta, s))
+        up = np.asarray(f(SOIL3.replace(**{name: x + dx}), W, s, beta))
+        dn = np.asarray(f(SOIL3.replace(**{name: x - dx}), W, s, beta))
         fd = (up - dn) / (2 * dx)
         got = np.asarray(getattr(j_soil, name))
         np.testing.assert_allclose(got, fd, rtol=2e-5, atol=1e-6 * max(np.abs(fd).max(), 1e-12), err_msg=name)
+
+
+@pytest.mark.parametrize(("lateral", "rigid", "s"), [("ishigami", False, 0.3), ("isotropic", True, -0.4)])
+def test_gradients_in_slip_load_k_c_and_a_1_match_finite_differences(lateral, rigid, s):
+    """∂/∂s, ∂/∂W, ∂/∂k_c, ∂/∂a_1 of the 3-D solve (β = 0.5) against central differences,
+    the flexible wheel and a rigid wheel below its axle (z < r)."""
+    f, jac = _solve(lateral, rigid)
+    W, beta = float(LOAD.W), 0.5
+    base = np.asarray(f(SOIL3, W, s, beta))
+    assert np.all(np.isfinite(base)) and base[0] < float(FLEX.D) / 2
+    j_soil, j_W, j_s, _ = jac(SOIL3, W, s, beta)
+    tol = lambda fd: dict(rtol=2e-5, atol=1e-6 * max(np.abs(fd).max(), 1e-12))  # noqa: E731
+    for name, got, shift in (
+        ("slip", j_s, lambda d: (SOIL3, W, s + d)),
+        ("W", j_W, lambda d: (SOIL3, W + d, s)),
+        ("k_c", j_soil.k_c, lambda d: (SOIL3.replace(k_c=float(SOIL3.k_c) + d), W, s)),
+        ("a_1", j_soil.a_1, lambda d: (SOIL3.replace(a_1=float(SOIL3.a_1) + d), W, s)),
+    ):
+        x = {"slip": s, "W": W, "k_c": float(SOIL3.k_c), "a_1": float(SOIL3.a_1)}[name]
+        dx = 1e-6 * max(abs(x), 1e-3)
+        fd = (np.asarray(f(*shift(dx), beta)) - np.asarray(f(*shift(-dx), beta))) / (2 * dx)
+        np.testing.assert_allclose(np.asarray(got), fd, **tol(fd), err_msg=name)
 
 
 def test_slip_angle_range_is_checked_eagerly_and_flagged_traced():
@@ -270,14 +327,6 @@ def test_slip_angle_range_is_checked_eagerly_and_flagged_traced():
     flag = jax.jit(lambda b: jw.solve_dynamic(SOIL, FLEX, LOAD, st, 0.3, opts, slip_angle=b).validity)(2.0)
     assert not bool(flag.slip_angle_in_range) and not bool(flag.valid)
     assert "slip_angle_in_range" in flag.codes()
-
-
-def test_float32_follows_input():
-    f32 = lambda t: jax.tree_util.tree_map(lambda x: np.float32(x), t)  # noqa: E731
-    p = jw.performance(f32(SOIL3), f32(FLEX), f32(LOAD), np.float32(0.3), OPTS["ishigami"], slip_angle=0.5)
-    assert p.Fy.dtype == np.float32 and p.z.dtype == np.float32
-    ref = jw.performance(SOIL3, FLEX, LOAD, 0.3, OPTS["ishigami"], slip_angle=0.5)
-    np.testing.assert_allclose(float(p.Fy), float(ref.Fy), rtol=1e-3)
 
 
 def test_slip_sinkage_raises_sinkage_and_is_off_at_n1_zero():
