@@ -230,3 +230,39 @@ def test_fitted_model_bad_records(fitted, change, fragment):
     change(record)
     with pytest.raises(ValueError, match=fragment.replace("(", r"\(").replace(")", r"\)")):
         opt.fitted_model(record, "FIT.json")
+
+
+def test_loss_gradient_matches_central_differences_with_an_invalid_row(synthetic):
+    """The 3-D fit's loss (optimize/_fit3d.py) against central differences in its
+    coordinates u, with one extra row the model cannot solve (W = 5 kN sinks the wheel past
+    its axle): the penalty counts it, its NaN forward values are masked, and the gradient
+    stays finite, so the step's NaN-to-0 replacement leaves the valid rows' gradient whole."""
+    import jax
+
+    from jaxwheel.optimize import _fit3d as f3
+
+    data, p = synthetic
+    n = data.n_rows
+    extra = lambda x, v: np.append(x, v)  # noqa: E731
+    d = opt.WheelData.from_arrays(
+        extra(data.slip, 0.2),
+        extra(np.full(n, 20.0), 5000.0),
+        drawbar_N=extra(p.drawbar_N, 1.0),
+        lateral_N=extra(p.lateral_N, 1.0),
+        sinkage_m=extra(p.sinkage_m, 0.01),
+        slip_angle=extra(data.slip_angle, 0.3),
+    )
+    names = ("k_phi", "phi")
+    base = opt.start_soil_3d()
+    loss = jax.jit(f3._loss_fn(names, base, WHEEL, OPTIONS, f3._arrays(d, np.float64)))
+    u = np.asarray(f3._to_u(names, base.replace(k_phi=5e5, phi=math.radians(30.0))))
+    # At the generating soil the valid rows fit exactly: the loss is the penalty of one row.
+    u_true = np.asarray(f3._to_u(names, base.replace(k_phi=6e5, phi=math.radians(32.0))))
+    assert float(loss(u_true)) == pytest.approx(f3.INVALID_PENALTY / (n + 1), rel=1e-9)
+    g = np.asarray(jax.grad(loss)(u))
+    assert np.all(np.isfinite(g)), g
+    for k in range(len(names)):
+        h = np.zeros_like(u)
+        h[k] = 1e-5
+        fd = (float(loss(u + h)) - float(loss(u - h))) / 2e-5
+        assert g[k] == pytest.approx(fd, rel=1e-5), (names[k], g[k], fd)
