@@ -4,8 +4,8 @@ Every figure plots numbers of a :class:`jaxwheel.apps.paper.study.PaperStudy` (t
 results) and nothing else. Cases the model cannot solve are never silently missing: a
 wheel without a static equilibrium keeps its legend entry (with the reason, and no
 curve), a bottomed-out wheel says so in its label, and slips with η > 1 are circled and
-explained in the legend. Curves differ by colour, line style and marker, so they stay
-apart in black-and-white print. Axes carry units (mm, N, N·m, %, degrees, kPa).
+explained in the legend. Curves differ by colour, line style and marker (black-and-white
+print); axes carry units.
 
 Fig 4 draws each wheel to scale at the profile slip: soil surface at y = 0, axle at
 height r − z, flat section at depth z − δ_t, rim (radius r − h) dotted. The rut behind
@@ -26,8 +26,7 @@ from matplotlib.lines import Line2D
 from .notes import slip_ranges
 from .study import PaperStudy, WheelCase
 
-#: ``run_jobs(here, there) -> bool``: runs two lists of drawing jobs (callables with no
-#: arguments); True when ``there`` ran in a second process (:func:`make_figures`).
+#: ``run_jobs(here, there)``: runs two lists of drawing jobs; True if ``there`` ran elsewhere.
 JobRunner = Callable[[Sequence[Callable[[], None]], Sequence[Callable[[], None]]], bool]
 
 #: Okabe–Ito colours (colour-blind safe), black for the stiffest wheel as in the paper.
@@ -463,14 +462,18 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
     _save(fig, path)
 
 
-#: The figures drawn by the second process when :func:`make_figures` splits them, chosen
-#: so that both halves cost about the same: fig 3 (four panels, 0.44 s in a warm process),
-#: fig 6 and fig 8 (0.16–0.18 s each), against fig 4 (0.47 s), fig 5 (0.25 s) and fig 7
-#: (0.17 s) here; 0.77–0.83 s against 0.87–0.91 s.
+#: The figures a second process draws when :func:`make_figures` splits them: both halves
+#: cost about the same (figs 3, 6, 8: 0.77–0.83 s in a warm process; figs 4, 5, 7: 0.87–0.91 s).
 SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
 _DRAWERS = (fig_stress, fig_deflection, fig_sinkage, fig_drawbar_pull, fig_torque, fig_efficiency)
 #: Each figure's file name (:data:`FIGURES`) → the function that draws it, ``(study, path)``.
 MAKERS = dict(zip(FIGURES, _DRAWERS, strict=True))
+
+
+def _draw_here(here, there) -> bool:
+    for job in (*here, *there):  # the default JobRunner: every job here, in order
+        job()
+    return False
 
 
 @dataclass(frozen=True)
@@ -485,20 +488,13 @@ class FigureFiles:
 def make_figures(study: PaperStudy, out: Path, *, run_jobs: JobRunner | None = None) -> FigureFiles:
     """Write all figures into ``out``.
 
-    ``run_jobs(here, there) -> bool``: how the two lists of drawing jobs are run, the
-    figures of :data:`SECOND_PROCESS` being ``there``; it returns whether ``there`` ran in
-    a second process. The default draws them all here, one after the other. The CLI,
-    a short-lived process of its own, passes one that forks for ``there``; the files
-    are the same either way (tested byte for byte).
-    """
+    ``run_jobs`` (a :data:`JobRunner`) runs the drawing jobs, the figures of
+    :data:`SECOND_PROCESS` being ``there``; the default draws them all here. The CLI, a
+    short-lived process of its own, passes one that forks for ``there``; the files are
+    the same either way (tested byte for byte)."""
     out = Path(out)
     jobs = {name: (lambda make=make, path=out / name: make(study, path)) for name, make in MAKERS.items()}
     here = [job for name, job in jobs.items() if name not in SECOND_PROCESS]
     there = [jobs[name] for name in SECOND_PROCESS]
-    if run_jobs is None:
-        for job in (*here, *there):
-            job()
-        two = False
-    else:
-        two = run_jobs(here, there)
+    two = (run_jobs or _draw_here)(here, there)
     return FigureFiles(paths=[out / name for name in FIGURES], processes=2 if two else 1)
