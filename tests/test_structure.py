@@ -100,6 +100,10 @@ def test_no_importlib_discovery():
     assert users == []
 
 
+#: What only the process owner may do: start a thread, fork, keep trace-time global state.
+PROCESS_STATE = (("threading", ("Thread",)), ("os", ("fork",)), ("contextvars", ("ContextVar",)))
+
+
 def test_process_state_only_in_the_command_line():
     found = []
     for name, (path, _, tree) in SOURCES.items():
