@@ -124,7 +124,8 @@ def _slip_angle(slip_angle: ArrayLike, slip: jax.Array, options: ModelOptions) -
     """β checked eagerly (range, and that the seed model is not asked for one) and cast
     to the dtype of the other inputs."""
     check_range("", "slip_angle", slip_angle, lo=SLIP_ANGLE_RANGE[0], hi=SLIP_ANGLE_RANGE[1], unit="rad")
-    if options.lateral == "none" and is_concrete(slip_angle) and np.any(np.asarray(slip_angle) != 0):
+    three_d = options.lateral != "none" or options.stress == "rft"
+    if not three_d and is_concrete(slip_angle) and np.any(np.asarray(slip_angle) != 0):
         raise ValueError("slip_angle != 0 needs a 3-D model: ModelOptions(lateral='ishigami' or 'isotropic')")
     return jnp.asarray(slip_angle, slip.dtype)
 

@@ -229,7 +229,8 @@ def solve_dynamic(
     jitted layer on top.
 
     ``slip_angle`` β [rad] ∈ [−π/2, π/2] needs ``options.lateral`` other than "none"
-    (the seed model ignores it); out-of-range traced β is flagged
+    or ``options.stress = "rft"`` (the seed model ignores it; RFT refuses a flexible
+    wheel with ``ValueError``); out-of-range traced β is flagged
     (``validity.slip_angle_in_range``). With ``options.slip_sinkage`` the dynamic solve
     uses Ding et al.'s exponent n(s); ``static`` stays the solve at n.
 
@@ -243,6 +244,10 @@ def solve_dynamic(
     dtype = jnp.result_type(wheel.D)
     slip = jnp.asarray(slip, dtype)
     beta = jnp.asarray(slip_angle, dtype)
+    if options.stress == "rft":  # docs/model.md, "Resistive-force theory"
+        from ._rft_solve import solve_rft
+
+        return solve_rft(soil, wheel, load, static, slip, options, beta)
     soil = dynamic_soil(soil, slip, options)
     # The seed model's solve takes no slip angle (its graph stays the seed's).
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())

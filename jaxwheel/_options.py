@@ -11,6 +11,12 @@ LATERAL_OPTIONS = ("none", "ishigami", "isotropic")
 #: defaults the model is the seed model; :meth:`ModelOptions.as_dict` omits them there.
 OPTIONS_3D = ("lateral", "bulldozing", "slip_sinkage")
 SOLVER_OPTIONS = ("secant", "newton", "illinois")
+#: Soil models of the rigid wheel: the seed paper's Wong–Reece stresses (Bekker normal
+#: stress, Janosi–Hanamoto shear) or granular resistive-force theory (docs/model.md,
+#: "Resistive-force theory"; rigid wheels only).
+STRESS_OPTIONS = ("wong-reece", "rft")
+#: Ploughing-face mechanisms of the RFT model (docs/model.md, "Resistive-force theory").
+PLOUGHING_OPTIONS = ("none", "heave-friction")
 #: How sin/cos/tan are computed (jaxwheel._trig): "auto" lets the batched layer choose by
 #: batch size (:data:`POLYNOMIAL_TRIG_POINTS`), the per-lane core then uses the enclosing
 #: choice (default "xla").
@@ -25,7 +31,7 @@ POLYNOMIAL_TRIG_POINTS = 500_000
 #: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
 #: records of the seed model keep the keys they always had. ``trig`` changes no value
 #: (beyond rounding), only speed, so it is left out at its default too.
-_OMIT_AT_DEFAULT = (*OPTIONS_3D, "trig")
+_OMIT_AT_DEFAULT = (*OPTIONS_3D, "trig", "stress", "ploughing")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,6 +84,14 @@ class ModelOptions:
             ``"auto"`` (the batched layer picks "polynomial" from
             :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core
             keeps the enclosing choice, "xla" by default).
+        stress: the soil model, ``"wong-reece"`` (the seed paper's, default) or ``"rft"``
+            (3-D granular resistive-force theory on a rigid wheel's rim and side faces,
+            :mod:`jaxwheel._rft`; it reads the soil's ``gamma``, ``phi`` and ``mu_surf``
+            only, takes the slip angle by itself and ignores ``torque`` and ``braking``,
+            readings of the Wong–Reece model). ``quad_order`` is then the points per rim
+            panel and per side-face axis.
+        ploughing: the RFT model's mechanism for the face that ploughs: ``"none"`` or
+            ``"heave-friction"`` (docs/model.md, "Resistive-force theory").
     """
 
     torque: str = "paper"
@@ -95,6 +109,8 @@ class ModelOptions:
     secant_coarse_steps: int = 6
     secant_steps: int = 3
     trig: str = "auto"
+    stress: str = "wong-reece"
+    ploughing: str = "none"
 
     def __post_init__(self) -> None:
         if self.torque not in TORQUE_OPTIONS:
@@ -110,6 +126,18 @@ class ModelOptions:
             raise ValueError("ModelOptions.bulldozing = True needs lateral = 'ishigami' or 'isotropic'")
         if self.trig not in TRIG_OPTIONS:
             raise ValueError(f"ModelOptions.trig = {self.trig!r}; valid: {TRIG_OPTIONS}")
+        if self.stress not in STRESS_OPTIONS:
+            raise ValueError(f"ModelOptions.stress = {self.stress!r}; valid: {STRESS_OPTIONS}")
+        if self.ploughing not in PLOUGHING_OPTIONS:
+            raise ValueError(f"ModelOptions.ploughing = {self.ploughing!r}; valid: {PLOUGHING_OPTIONS}")
+        if self.ploughing != "none" and self.stress != "rft":
+            raise ValueError(f"ModelOptions.ploughing = {self.ploughing!r} needs stress = 'rft'")
+        if self.stress == "rft" and (self.lateral != "none" or self.bulldozing or self.slip_sinkage):
+            raise ValueError(
+                "ModelOptions.stress = 'rft' is 3-D by itself: lateral, bulldozing and slip_sinkage "
+                f"must stay at their defaults (got lateral={self.lateral!r}, bulldozing={self.bulldozing}, "
+                f"slip_sinkage={self.slip_sinkage})"
+            )
         if self.solver not in SOLVER_OPTIONS:
             raise ValueError(f"ModelOptions.solver = {self.solver!r}; valid: {SOLVER_OPTIONS}")
         for name, lo in (

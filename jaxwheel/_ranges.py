@@ -106,6 +106,7 @@ PARAMETER_RANGES: tuple[ParameterRange, ...] = (
         "Soil", "n + n_1", lambda xp, s, w, l: s.n + s.n_1, lo=0.0, hi=3.0, lo_open=True, hi_open=True
     ),
     _field("Soil", "gamma", lo=0.0, unit="N/m^3"),
+    _field("Soil", "mu_surf", lo=0.0),
     _field("Wheel", "D", lo=0.0, lo_open=True, unit="m"),
     _field("Wheel", "b", lo=0.0, lo_open=True, unit="m"),
     _field("Wheel", "P_w", lo=0.0, lo_open=True, unit="Pa", flexible_only=True),

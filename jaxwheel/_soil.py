@@ -12,7 +12,7 @@ from ._pytree import pytree_dataclass
 from ._ranges import check_eager
 
 #: Soil fields of the 3-D model (docs/model.md, "The 3-D wheel"), default 0.
-SOIL_3D_FIELDS: tuple[str, ...] = ("n_1", "gamma")
+SOIL_3D_FIELDS: tuple[str, ...] = ("n_1", "gamma", "mu_surf")
 
 
 @pytree_dataclass
@@ -35,9 +35,12 @@ class Soil:
         n_1: slip-sinkage coefficient n_1 [-] of Ding et al. 2011, n(s) = n + n_1|s|
             (used only with ``ModelOptions(slip_sinkage=True)``; default 0).
         gamma: soil unit weight γ = ρ g [N/m³] of the bulldozing resistance (Hegedus;
-            used only with ``ModelOptions(bulldozing=True)``; default 0).
+            used only with ``ModelOptions(bulldozing=True)`` and, as ρ g of the
+            resistive-force theory's ξ_n, with ``ModelOptions(stress="rft")``; default 0).
+        mu_surf: wheel–soil interface friction coefficient μ_s [-] of the resistive-force
+            theory (used only with ``ModelOptions(stress="rft")``; default 0).
 
-    The last two are the 3-D model's (:data:`SOIL_3D_FIELDS`); at their default 0 the
+    The last three are the 3-D models' (:data:`SOIL_3D_FIELDS`); at their default 0 the
     soil is the seed model's.
 
     >>> import math
@@ -58,6 +61,7 @@ class Soil:
     a_1: ArrayLike
     n_1: ArrayLike = 0.0
     gamma: ArrayLike = 0.0
+    mu_surf: ArrayLike = 0.0
 
     def __post_init__(self) -> None:
         # Field by field: concrete fields are checked even when others are traced.
