@@ -17,7 +17,7 @@ SOLVER_OPTIONS = ("secant", "newton", "illinois")
 STRESS_OPTIONS = ("wong-reece", "rft")
 #: Ploughing-face mechanisms of the RFT model (docs/model.md, "Resistive-force theory").
 PLOUGHING_OPTIONS = ("none", "heave-friction")
-#: How sin/cos/tan are computed (jaxwheel._trig): "auto" lets the batched layer choose by
+#: How sin/cos/tan are computed (jaxwheel._numerics.trig): "auto" lets the batched layer choose by
 #: batch size (:data:`POLYNOMIAL_TRIG_POINTS`), the per-lane core then uses the enclosing
 #: choice (default "xla").
 TRIG_OPTIONS = ("auto", "xla", "polynomial")
@@ -79,14 +79,14 @@ class ModelOptions:
             n(s) = n + n_1 (√(s² + ε²) − ε) in the dynamic solve (ε = 0.01).
         trig: how sin, cos and tan are computed (the values agree to rounding):
             ``"xla"`` (``jnp.sin`` etc.: quick to compile), ``"polynomial"``
-            (jaxwheel._trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
+            (jaxwheel._numerics.trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
             in twice the time) or
             ``"auto"`` (the batched layer picks "polynomial" from
             :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core
             keeps the enclosing choice, "xla" by default).
         stress: the soil model, ``"wong-reece"`` (the seed paper's, default) or ``"rft"``
             (3-D granular resistive-force theory on a rigid wheel's rim and side faces,
-            :mod:`jaxwheel._rft`; it reads the soil's ``gamma``, ``phi`` and ``mu_surf``
+            :mod:`jaxwheel._model.rft`; it reads the soil's ``gamma``, ``phi`` and ``mu_surf``
             only, takes the slip angle by itself and ignores ``torque`` and ``braking``,
             readings of the Wong–Reece model). ``quad_order`` is then the points per rim
             panel and per side-face axis.

@@ -4,8 +4,8 @@ The unknown z ∈ [0, D] is solved as x ∈ [0, 1], z = D x² (F_z ~ z^{3/2} nea
 ~x³, and the scan is fine near the surface), by the dynamic solve's root finder
 (:func:`jaxwheel.first_root_secant` or the one ``ModelOptions.solver`` names, its scan
 and first steps at ``coarse_order``) and differentiated implicitly through
-:func:`jaxwheel._implicit.solve_and_evaluate`, as the Wong–Reece model is
-(:mod:`jaxwheel._dynamic`). A lane whose scan finds no sign change (the buried wheel
+:func:`jaxwheel._solver.implicit.solve_and_evaluate`, as the Wong–Reece model is
+(:mod:`jaxwheel._model.dynamic`). A lane whose scan finds no sign change (the buried wheel
 still carries less than W) returns ``dynamic_found = False``; a root whose balance misses
 W by more than √ε·W is reported as not found.
 """
@@ -17,10 +17,10 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from ._forces import SectionForces
-from ._implicit import solve_and_evaluate
-from ._rft_wheel import rft_forces
-from ._root import first_root, first_root_newton, first_root_secant
+from .._solver.implicit import solve_and_evaluate
+from .._solver.root import first_root, first_root_newton, first_root_secant
+from .forces import SectionForces
+from .rft_wheel import rft_forces
 
 
 def check_rft_wheel(wheel) -> None:
@@ -75,7 +75,7 @@ def solve_rft(soil, wheel, load, static, slip, options, beta):
     Σ(p_x dF_y − p_y dF_x) (side faces included), θ_f = θ_e and θ_r = −θ_e the edges of
     the immersed arc, z_flat = z, θ_m = NaN (no stress peak), η as eq 18.
     """
-    from ._dynamic import Performance, _flags, efficiency_and_flags
+    from .dynamic import Performance, _flags, efficiency_and_flags
 
     check_rft_wheel(wheel)
     dtype = jnp.result_type(wheel.D)

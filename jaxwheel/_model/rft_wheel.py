@@ -9,7 +9,7 @@ the surface at p_z,s = −r cos θ_e.
 * Rim, θ from the bottom (forward positive): p = r(sin θ, y, −cos θ), n̂ = p/r with y
   dropped, d = r(cos θ − cos θ_e), dA = r dθ dy. The integrand does not depend on y
   (ω ∥ ŷ), so F_rim = ξ_n r² b ∫ σ(θ) (cos θ − cos θ_e) dθ; the y-lever averages out of
-  the moments. The rear arc is split at θ_ε (:func:`jaxwheel._rft.rim_switch_angle`),
+  the moments. The rear arc is split at θ_ε (:func:`jaxwheel._model.rft.rim_switch_angle`),
   where the smoothed leading-edge switch starts: [θ_ε, 0] and [0, θ_e] each carry
   ``order`` points, the trailing rest (weight 0) none.
 * Side faces y = ±b/2, n̂ = ±ŷ: the circular segment below the surface is mapped
@@ -25,9 +25,9 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._pytree import pytree_dataclass
-from ._quadrature import gauss_legendre, section_nodes
-from ._rft import SMOOTHING, element_stress, rim_switch_angle, wheel_velocity, xi_n
+from .._numerics.quadrature import gauss_legendre, section_nodes
+from .._pytree import pytree_dataclass
+from .rft import SMOOTHING, element_stress, rim_switch_angle, wheel_velocity, xi_n
 
 
 @pytree_dataclass
@@ -93,10 +93,10 @@ def rft_forces(
 ) -> RftForces:
     """The soil's RFT force and moment on a rigid wheel at sinkage ``z`` [m] (one lane).
 
-    ``soil`` gives γ = ρ g, φ (ξ_n, :func:`jaxwheel._rft.xi_n`) and μ_s = ``soil.mu_surf``;
+    ``soil`` gives γ = ρ g, φ (ξ_n, :func:`jaxwheel._model.rft.xi_n`) and μ_s = ``soil.mu_surf``;
     ``wheel`` r and b; ``slip`` s ∈ [−1, 1] against the carriage speed and ``beta`` the
     slip angle [rad]. ``order``: Gauss–Legendre points per rim panel and per face axis;
-    ``ploughing``: ``"none"`` or ``"heave-friction"`` (:func:`jaxwheel._rft.heave_traction`).
+    ``ploughing``: ``"none"`` or ``"heave-friction"`` (:func:`jaxwheel._model.rft.heave_traction`).
     """
     dtype = jnp.result_type(z)
     r, b = jnp.asarray(wheel.r, dtype), jnp.asarray(wheel.b, dtype)
