@@ -37,8 +37,9 @@ Smoothing (where a gradient passes), :data:`SMOOTHING`:
 * leading edge: H(c) = S((c + ε_c)/ε_c), c = n̂·v̂, S the quintic smoothstep (0 below 0,
   1 above 1): exactly 1 for c ≥ 0 (an element moving in its own plane, which the
   reference code includes, counts fully) and 0 for c ≤ −ε_c;
-* sgn(α_t·v̂) → tanh(α_t·v̂ / (ε_s |α_t|));
-* min(a, b) → (a + b − √((a − b)² + ε_m² (a + b)²))/2;
+* sgn(α_t·v̂) → tanh(α_t·v̂ / (ε_s |α_gen|)) (→ 0 with α_t, so the traction stays smooth
+  where α_t vanishes);
+* min(a, b) → (a + b − √((a − b)² + 4 ε_m² a b))/2;
 * |α_gen·n̂| → (α_gen·n̂) tanh(α_gen·n̂/ε_a) (the generic fit gives α_gen·n̂ > 0, tension,
   on some nearly tangential leading elements, where the reference code takes |·|).
 """
@@ -97,8 +98,10 @@ def smoothstep(t):
 
 
 def smooth_min(a, b, eps):
-    """(a + b − √((a − b)² + ε²(a + b)²))/2 for a, b ≥ 0: min(a, b) to a relative ε/2."""
-    return 0.5 * (a + b - jnp.sqrt((a - b) ** 2 + (eps * (a + b)) ** 2))
+    """(a + b − √((a − b)² + 4ε² a b))/2 for a, b ≥ 0: min(a, b), low by at most ε min(a, b)
+    (at a = b), and exactly 0 where a or b is 0 (so min(μσ, |α_t|) t̂ stays smooth where
+    α_t → 0)."""
+    return 0.5 * (a + b - jnp.sqrt((a - b) ** 2 + 4.0 * eps * eps * a * b))
 
 
 def generic_alpha(n, v_hat):
@@ -143,8 +146,11 @@ def element_stress(n, v, mu_s, smoothing=SMOOTHING, kappa=None):
     a_n = _dot(alpha, n)
     normal = a_n * jnp.tanh(a_n / eps_a) if eps_a > 0 else jnp.abs(a_n)
     t_norm, t_hat = _safe_norm(alpha - a_n[..., None] * n)
-    along = _dot(t_hat, v_hat)
-    orient = -jnp.tanh(along / eps_s) if eps_s > 0 else -jnp.where(along > 0, 1.0, -1.0)
+    along = _dot(alpha - a_n[..., None] * n, v_hat)
+    if eps_s > 0:
+        orient = -jnp.tanh(along / (eps_s * _safe_norm(alpha)[0]))
+    else:
+        orient = -jnp.where(along > 0, 1.0, -1.0)
     cap = smooth_min(mu_s * normal, t_norm, eps_m) if eps_m > 0 else jnp.minimum(mu_s * normal, t_norm)
     c = _dot(n, v_hat)
     lead = smoothstep((c + eps_c) / eps_c) if eps_c > 0 else (c >= 0).astype(n.dtype)
