@@ -14,6 +14,8 @@ if __name__ != "jaxwheel.optimize":  # imported by its folder name from a checko
 
 from ._constraints import CONSTRAINTS as CONSTRAINTS
 from ._data import QUANTITIES as QUANTITIES
+from ._data import SLIP_ANGLE_TOLERANCE_DEG as SLIP_ANGLE_TOLERANCE_DEG
+from ._data import SlipAngleClampedWarning as SlipAngleClampedWarning
 from ._data import WheelData as WheelData
 from ._data import read_csv as read_csv
 from ._data import write_csv as write_csv
@@ -26,11 +28,14 @@ from ._fit import IdentifiabilityWarning as IdentifiabilityWarning
 from ._fit import fit_soil as fit_soil
 from ._fit3d import BOUNDS_3D as BOUNDS_3D
 from ._fit3d import DEFAULT_PARAMS_3D as DEFAULT_PARAMS_3D
+from ._fit3d import DEFAULT_PARAMS_RFT as DEFAULT_PARAMS_RFT
 from ._fit3d import RECOMMENDED_OPTIONS_3D as RECOMMENDED_OPTIONS_3D
+from ._fit3d import RECOMMENDED_OPTIONS_RFT as RECOMMENDED_OPTIONS_RFT
 from ._fit3d import START_3D as START_3D
 from ._fit3d import Fit3DResult as Fit3DResult
 from ._fit3d import default_optimizer_3d as default_optimizer_3d
 from ._fit3d import fit_3d as fit_3d
+from ._fit3d import rft_soil as rft_soil
 from ._fit3d import start_soil_3d as start_soil_3d
 from ._fit_record import FIT_SCHEMA as FIT_SCHEMA
 from ._fit_record import FittedModel as FittedModel

@@ -190,10 +190,40 @@ def _check_operating_point(slip: np.ndarray, load: np.ndarray) -> None:
         raise _bad_row("load_N", load, load <= 0.0, "is outside the valid range (0, inf) N")
 
 
+#: Measured slip angles past ±90° by at most this much [deg] are clamped to ±90° (a rig's
+#: yaw scatters about its set angle: the CMU rows reach 90.07°); further out is an error.
+SLIP_ANGLE_TOLERANCE_DEG = 0.5
+
+
+class SlipAngleClampedWarning(UserWarning):
+    """Slip angles within :data:`SLIP_ANGLE_TOLERANCE_DEG` past ±90° were clamped to ±90°."""
+
+
 def _checked_slip_angle(beta: np.ndarray) -> np.ndarray:
-    bad = ~np.isfinite(beta) | (np.abs(beta) > math.pi / 2)
+    """β per row, rows within the tolerance past ±π/2 clamped to ±π/2 (one warning).
+
+    Clamping is not a mirror symmetry: a driven wheel at 90.04° is not the wheel at
+    89.96° reflected; the row is the measured one at the nearest angle the model takes,
+    and each row keeps its own measured load."""
+    limit = math.pi / 2 + math.radians(SLIP_ANGLE_TOLERANCE_DEG)
+    bad = ~np.isfinite(beta) | (np.abs(beta) > limit)
     if np.any(bad):
-        raise _bad_row("slip_angle", beta, bad, "rad is outside the valid range [-pi/2, pi/2]")
+        raise _bad_row(
+            "slip_angle", beta, bad,
+            f"rad is outside the valid range [-pi/2, pi/2] (by more than {SLIP_ANGLE_TOLERANCE_DEG} deg)",
+        )  # fmt: skip
+    past = np.abs(beta) > math.pi / 2
+    if np.any(past):
+        import warnings
+
+        worst = float(np.rad2deg(np.max(np.abs(beta[past]))))
+        warnings.warn(
+            f"{int(past.sum())} slip angle(s) past ±90° (up to {worst:.3f}°) clamped to ±90° "
+            f"(tolerance {SLIP_ANGLE_TOLERANCE_DEG}°)",
+            SlipAngleClampedWarning,
+            stacklevel=3,
+        )
+        beta = np.clip(beta, -math.pi / 2, math.pi / 2)
     return beta
 
 
@@ -317,8 +347,12 @@ def _cell(path_s: str, i: int, header, name: str, cell: str, load_N: float | Non
     elif canon == "slip_angle":
         if math.isnan(value):
             raise _err(path_s, i, col, "empty cell: every row needs a slip angle (0 for straight running)")
-        if not -90.0 <= value <= 90.0:
-            raise _err(path_s, i, col, f"slip angle = {value!r} deg is outside the valid range [-90, 90] deg")
+        if not abs(value) <= 90.0 + SLIP_ANGLE_TOLERANCE_DEG:  # clamped with a note (_checked_slip_angle)
+            raise _err(
+                path_s, i, col,
+                f"slip angle = {value!r} deg is outside the valid range [-90, 90] deg "
+                f"(accepted up to {SLIP_ANGLE_TOLERANCE_DEG} deg past it, and clamped)",
+            )  # fmt: skip
     elif canon.startswith("sigma_") and not math.isnan(value) and value <= 0.0:
         raise _err(path_s, i, col, f"sigma = {value!r} is outside the valid range (0, inf)")
     return value

@@ -66,6 +66,25 @@ START_3D: dict[str, float] = dict(
     n_1=0.3,
     gamma=1.33e3 * 9.81,
 )
+#: The RFT model's options (docs/model.md, "Resistive-force theory"): its own 3-D
+#: structure, no Wong–Reece reading applies.
+RECOMMENDED_OPTIONS_RFT = jw.ModelOptions(stress="rft")
+#: Fitted by default with the RFT model: φ (through ξ_n, μ = tan φ) and the interface
+#: friction μ_s; γ = ρ g is the measured density's.
+DEFAULT_PARAMS_RFT: tuple[str, ...] = ("phi", "mu_surf")
+
+
+def rft_soil(density: float, friction_angle_deg: float, mu_surf: float | None = None, g: float = 9.81):
+    """A soil for the RFT model from the bulk density ρ [kg/m³] and the friction angle φ
+    [deg] alone (the published coefficients need nothing else): γ = ρ g, φ, and the
+    interface friction μ_s = tan(2φ/3) unless given (the wall-friction angle δ = 2φ/3
+    that retaining-wall design takes for a rough interface). The Wong–Reece fields are
+    :data:`START_3D`'s (unused by RFT)."""
+    phi = math.radians(friction_angle_deg)
+    mu = math.tan(2.0 * phi / 3.0) if mu_surf is None else mu_surf
+    return start_soil_3d(gamma=density * g, phi=phi, mu_surf=mu)
+
+
 #: The quantities a 3-D fit can use, in residual order.
 QUANTITIES_3D: tuple[str, ...] = ("drawbar_N", "lateral_N", "sinkage_m", "torque_Nm")
 #: Parameter map per soil field: ("log",) for a positive field, ("interval", lo, hi).
@@ -81,11 +100,12 @@ BOUNDS_3D: dict[str, tuple] = {
     "a_1": ("interval", -0.5, 0.5),
     "n_1": ("interval", 0.0, 0.7),
     "gamma": ("log",),
+    "mu_surf": ("interval", 0.0, 2.0),
 }
 #: Weight of the fraction of unsolvable rows in the loss.
 INVALID_PENALTY = 1.0
 SOIL_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(jw.Soil))
-UNITS_3D = {**PARAM_UNITS, "n_1": "-", "gamma": "N/m^3"}
+UNITS_3D = {**PARAM_UNITS, "n_1": "-", "gamma": "N/m^3", "mu_surf": "-"}
 
 
 def default_optimizer_3d() -> optax.GradientTransformation:
@@ -352,7 +372,7 @@ def _fit_result(data, wheel, soil_guess, names, options, u, run, warn) -> Fit3DR
     n_invalid = int((~pred.valid).sum())
     used = tuple(q for q in QUANTITIES_3D if q in data.quantities)
     inf = infer_3d(data, wheel, soil, soil_guess, names, options, used, BOUNDS_3D, FitOptions())
-    notes = _notes(inf, pred, n_invalid, data.n_rows, warn)
+    notes = _notes(inf, pred, n_invalid, data.n_rows, warn) + _kink_note(data, options)
     return Fit3DResult(
         params={n: float(np.asarray(getattr(soil, n))) for n in names},
         soil=soil,
@@ -375,6 +395,22 @@ def _fit_result(data, wheel, soil_guess, names, options, u, run, warn) -> Fit3DR
         gauss_newton_step=inf.gauss_newton_step,
         non_identifiable=inf.non_identifiable,
     )
+
+
+def _kink_note(data, options) -> list[str]:
+    """The note on rows at s = 0 under ``braking="kinematic"``, where dF/ds jumps
+    (docs/model.md, "Smoothness at s = 0"): their Jacobian rows, and so the standard
+    errors, are one-sided derivatives."""
+    if options.stress == "rft" or options.braking != "kinematic":
+        return []
+    n0 = int(np.sum(data.slip == 0))
+    if not n0:
+        return []
+    return [
+        f"{n0} row(s) at s = 0, where braking='kinematic' switches clocks and dF/ds jumps "
+        "(docs/model.md, 'Smoothness at s = 0'): their Jacobian rows, and the standard errors, "
+        "use the driving side's derivative"
+    ]
 
 
 def _notes(inf, pred, n_invalid: int, n_rows: int, warn: bool) -> list[str]:
@@ -401,7 +437,7 @@ def _check_args(data, params, options, steps) -> tuple[str, ...]:
     if not isinstance(steps, int) or steps < 1:
         raise ValueError(f"fit_3d: steps = {steps!r} must be an integer >= 1")
     angled = data.slip_angle is not None and bool(np.any(data.slip_angle != 0))
-    if options.lateral == "none" and (angled or "lateral_N" in data.quantities):
+    if options.lateral == "none" and options.stress != "rft" and (angled or "lateral_N" in data.quantities):
         raise ValueError(
             "fit_3d: rows with a slip angle or lateral_N need options.lateral = 'ishigami' or 'isotropic'"
         )

@@ -26,7 +26,15 @@ def _case(args):
     """Data, wheel, starting soil, fitted names and options of a 3-D fit."""
     from .fit import _parse_set
 
-    params = tuple(opt.DEFAULT_PARAMS_3D if args.params is None else args.params)
+    rft = args.stress == "rft"
+    if args.ploughing != "none" and not rft:
+        raise UsageError(f"--ploughing {args.ploughing} needs --stress rft")
+    if rft and not args.rigid:
+        raise UsageError("--stress rft models a rigid wheel only: give --rigid, not --pressure")
+    if rft and args.grousers:
+        raise UsageError("--stress rft models the smooth rim only: --grousers does not apply")
+    default = opt.DEFAULT_PARAMS_RFT if rft else opt.DEFAULT_PARAMS_3D
+    params = tuple(default if args.params is None else args.params)
     for name in params:
         if name not in opt.BOUNDS_3D:
             raise UsageError(f"--params: unknown parameter {name!r}; valid: {' '.join(opt.BOUNDS_3D)}")
@@ -46,9 +54,16 @@ def _case(args):
         wheel = jw.Wheel(D=args.D, b=args.b, P_w=args.pressure, h=args.h, k_e=args.k_e, **grousers)
     data = opt.read_csv(args.data, load_N=args.load)
     soil = opt.start_soil_3d() if args.guess_soil is None else jw.soil_preset(args.guess_soil)
+    if rft and args.guess_soil is None:
+        soil = opt.rft_soil(1.33e3, 29.0)
     changes = _parse_set(args.set, tuple(opt.BOUNDS_3D))
     if changes:
         soil = soil.replace(**changes)
+    if rft:
+        if args.braking_model is not None or args.torque != "paper":
+            print("note: --torque and --braking-model are Wong-Reece readings; RFT does not use them")
+        options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_RFT, ploughing=args.ploughing)
+        return data, wheel, soil, params, options
     braking = "kinematic" if args.braking_model is None else args.braking_model
     options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_3D, torque=args.torque, braking=braking)
     return data, wheel, soil, params, options
@@ -102,7 +117,8 @@ def _report(fit) -> str:
 
 def run_3d(args) -> int:
     data, wheel, soil, params, options = _case(args)
-    print(f"jaxwheel fit: {data.n_rows} rows from {args.data} (3-D model, {args.steps} steps)", flush=True)
+    label = "3-D RFT model" if options.stress == "rft" else "3-D model"
+    print(f"jaxwheel fit: {data.n_rows} rows from {args.data} ({label}, {args.steps} steps)", flush=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", opt.IdentifiabilityWarning)  # printed below from the result
         fit = opt.fit_3d(data, wheel, soil, params=params, options=options, steps=args.steps)

@@ -36,6 +36,9 @@ A rigid wheel of one width sees k_c and k_phi only as k_c/b + k_phi: fit one of 
 shear, bulldozing, slip-sinkage, kinematic braking), from optimize.START_3D (or
 --guess-soil), fitting k_phi n c phi k a_0 n_1 unless --params; two more fields:
   n_1 [-] (slip-sinkage)  gamma [N/m^3] (unit weight, bulldozing)
+--model 3d --stress rft fits resistive-force theory (rigid wheels): phi mu_surf unless
+--params; gamma = rho g from --set gamma=... (default 1.33e3 x 9.81), mu_surf [-] the
+wheel-soil friction. --torque and --braking-model are Wong-Reece readings: not used.
 
 example:
   jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \\
@@ -120,6 +123,19 @@ def register(subparsers) -> None:
         metavar="NAME=VALUE",
         help="fix a parameter that is not fitted, or start a fitted one there (SI; phi in degrees)",
     )
+    p.add_argument(
+        "--stress",
+        choices=("wong-reece", "rft"),
+        default="wong-reece",
+        help="soil model of --model 3d: 'wong-reece' (default) or 'rft', resistive-force theory on a "
+        "rigid wheel (fits phi mu_surf unless --params; --torque and --braking-model do not apply)",
+    )
+    p.add_argument(
+        "--ploughing",
+        choices=("none", "heave-friction"),
+        default="none",
+        help="the RFT model's ploughing-face mechanism (--stress rft; default none)",
+    )
     add_braking_model(p, default=None, default_text="paper; --model 3d: kinematic")
     add_torque(p)
     p.add_argument(
@@ -162,6 +178,8 @@ def run(args) -> int:
 
     if args.model == "3d":
         return run_3d(args)
+    if args.stress != "wong-reece" or args.ploughing != "none":
+        raise UsageError("--stress and --ploughing need --model 3d")
     if args.grousers or args.grouser_height:
         raise UsageError("--grousers and --grouser-height need --model 3d (the 2-D fit has no grousers)")
     data, wheel, soil, options, model_options = build_case(args)
