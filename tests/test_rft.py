@@ -61,7 +61,7 @@ def _ref_stress(n, v, mu_s, eps=SMOOTHING):
     orient = -math.tanh((a_t @ v_hat) / (eps_s * np.linalg.norm(alpha)))
     a, b = mu_s * normal, t_norm
     cap = 0.5 * (a + b - math.sqrt((a - b) ** 2 + 4 * eps_m**2 * a * b))
-    t = min(max((n @ v_hat + eps_c) / eps_c, 0.0), 1.0)
+    t = min(max((n @ v_hat) / eps_c + 0.5, 0.0), 1.0)
     lead = t**3 * (10 - 15 * t + 6 * t * t)
     return lead * (-normal * n + orient * cap * t_hat)
 
@@ -87,11 +87,13 @@ def _reference_forces(z, s, beta, mu_s):
     def c_rim(th):
         p = np.array([math.sin(th), 0.0, -math.cos(th)])
         v = _velocity(p, s, beta)
-        return p @ v / np.linalg.norm(v) + SMOOTHING[0]
+        return p @ v / np.linalg.norm(v) + 0.5 * SMOOTHING[0]
 
     th_eps = optimize.brentq(c_rim, -te, -1e-12) if c_rim(-te) < 0 else -te
+    th_p = min(-th_eps, te)
     kw = dict(epsabs=1e-14, epsrel=1e-13)
-    out = sum(integrate.quad_vec(rim, a, b, **kw)[0] for a, b in ((-te, th_eps), (th_eps, 0.0), (0.0, te)))
+    cuts = ((-te, th_eps), (th_eps, 0.0), (0.0, th_p), (th_p, te))
+    out = sum(integrate.quad_vec(rim, a, b, **kw)[0] for a, b in cuts)
 
     def face(phi_, t):
         tot = np.zeros(6)
@@ -124,8 +126,8 @@ def test_matches_adaptive_quadrature(z, s, beta_deg, tol):
     """Relative to max |F|, at 192 points a rim panel and a face axis: 1e-8 where the face
     integrands are smooth (the smoothed orientation and friction cap vary on a scale
     ε = 0.05, so the fixed rule converges geometrically but needs many points; the
-    default 24 reach about 1e-5). Where the trailing face lies partly in the band
-    −ε_c < n̂·v̂ < 0, the smoothstep's C² joins run along circles about the in-plane
+    default 24 reach about 1e-5). Where a face lies partly in the band
+    |n̂·v̂| < ε_c/2, the smoothstep's C² joins run along circles about the in-plane
     velocity centre, which the fixed face grid does not follow (SciPy's adaptive rule
     does): the tolerance there is the one this rule reaches."""
     F_ref, M_ref = _reference_forces(z, s, math.radians(beta_deg), 0.3)

@@ -34,9 +34,11 @@ Hanneszz), the 3-D fit of Agarwal et al. 2023.
 
 Smoothing (where a gradient passes), :data:`SMOOTHING`:
 
-* leading edge: H(c) = S((c + ε_c)/ε_c), c = n̂·v̂, S the quintic smoothstep (0 below 0,
-  1 above 1): exactly 1 for c ≥ 0 (an element moving in its own plane, which the
-  reference code includes, counts fully) and 0 for c ≤ −ε_c;
+* leading edge: H(c) = S(c/ε_c + 1/2), c = n̂·v̂, S the quintic smoothstep (0 below 0,
+  1 above 1): 0 for c ≤ −ε_c/2, 1 for c ≥ ε_c/2 and 1/2 at c = 0. Centred, so that it
+  takes the mean of the two one-sided limits where a whole face moves in its own plane:
+  the rim at β = 90° (the reference code's n̂·v̂ ≥ −10⁻¹² keeps front and rear there,
+  where at 89.9° it keeps the front alone), the side faces at β = 0;
 * sgn(α_t·v̂) → tanh(α_t·v̂ / (ε_s |α_gen|)) (→ 0 with α_t, so the traction stays smooth
   where α_t vanishes);
 * min(a, b) → (a + b − √((a − b)² + 4 ε_m² a b))/2;
@@ -153,7 +155,7 @@ def element_stress(n, v, mu_s, smoothing=SMOOTHING, kappa=None):
         orient = -jnp.where(along > 0, 1.0, -1.0)
     cap = smooth_min(mu_s * normal, t_norm, eps_m) if eps_m > 0 else jnp.minimum(mu_s * normal, t_norm)
     c = _dot(n, v_hat)
-    lead = smoothstep((c + eps_c) / eps_c) if eps_c > 0 else (c >= 0).astype(n.dtype)
+    lead = smoothstep(c / eps_c + 0.5) if eps_c > 0 else (c >= -1e-12).astype(n.dtype)
     tangential = (orient * cap)[..., None] * t_hat
     if kappa is not None:
         tangential = tangential + heave_traction(n, c, normal, mu_s, kappa, eps_c)
@@ -181,13 +183,15 @@ def wheel_velocity(points, slip, beta):
 
 
 def rim_switch_angle(z_r, slip, beta, eps_c):
-    """θ_ε ≤ 0 [rad], where the rim's leading-edge variable c = n̂·v̂ equals −ε_c.
+    """θ_ε ≤ 0 [rad], where the rim's leading-edge variable c = n̂·v̂ equals −ε_c/2 (and
+    −θ_ε where it equals +ε_c/2: c is odd in θ).
 
     On the rim (angle θ from the bottom, forward positive; n̂ = (sin θ, 0, −cos θ))
     c = V cos β sin θ/|v| with |v|² = V² + (rω)² − 2 V rω cos β cos θ, so c² |v|² = V²
     cos²β sin²θ is a quadratic in u = cos θ. Clamped to the rear edge −θ_e (z_r = z/r);
     −θ_e when the whole rear arc lies in the band (cos β ≈ 0).
     """
+    eps_c = 0.5 * eps_c
     V = jnp.where(slip >= 0, 1.0 - slip, 1.0)
     w = jnp.where(slip >= 0, 1.0, 1.0 + slip)
     theta_e = jnp.arccos(jnp.clip(1.0 - z_r, -1.0, 1.0))

@@ -9,9 +9,9 @@ the surface at p_z,s = −r cos θ_e.
 * Rim, θ from the bottom (forward positive): p = r(sin θ, y, −cos θ), n̂ = p/r with y
   dropped, d = r(cos θ − cos θ_e), dA = r dθ dy. The integrand does not depend on y
   (ω ∥ ŷ), so F_rim = ξ_n r² b ∫ σ(θ) (cos θ − cos θ_e) dθ; the y-lever averages out of
-  the moments. The rear arc is split at θ_ε (:func:`jaxwheel._model.rft.rim_switch_angle`),
-  where the smoothed leading-edge switch starts: [θ_ε, 0] and [0, θ_e] each carry
-  ``order`` points, the trailing rest (weight 0) none.
+  the moments. The arc is split where the smoothed leading-edge switch starts and ends,
+  θ_ε and −θ_ε (:func:`jaxwheel._model.rft.rim_switch_angle`), and at 0: [θ_ε, 0],
+  [0, −θ_ε] and [−θ_ε, θ_e] each carry ``order`` points, the trailing rest (weight 0) none.
 * Side faces y = ±b/2, n̂ = ±ŷ: the circular segment below the surface is mapped
   smoothly, p_z = −r cos φ, p_x = r sin φ · t, φ ∈ [0, θ_e], t ∈ [−1, 1],
   dA = r² sin²φ dφ dt, d = r(cos φ − cos θ_e): ``order`` × ``order`` points a face.
@@ -58,9 +58,11 @@ def _rim(cos_e, theta_e, slip, beta, mu_s, order, smoothing, kappa):
     """(∫ σ d dθ, ∫ p × σ d dθ) of the rim per unit ξ_n r² b (and r³ b), p in units of r."""
     th_eps = rim_switch_angle(1.0 - cos_e, slip, beta, smoothing[0])
     zero = jnp.zeros_like(theta_e)
+    th_plus = jnp.minimum(-th_eps, theta_e)
     t1, w1 = section_nodes(th_eps, zero, order)
-    t2, w2 = section_nodes(zero, theta_e, order)
-    theta, w = jnp.concatenate([t1, t2]), jnp.concatenate([w1, w2])
+    t2, w2 = section_nodes(zero, th_plus, order)
+    t3, w3 = section_nodes(th_plus, theta_e, order)
+    theta, w = jnp.concatenate([t1, t2, t3]), jnp.concatenate([w1, w2, w3])
     p = jnp.stack([jnp.sin(theta), jnp.zeros_like(theta), -jnp.cos(theta)], axis=-1)
     sig = element_stress(p, wheel_velocity(p, slip, beta), mu_s, smoothing, kappa)
     wd = (w * (jnp.cos(theta) - cos_e))[:, None]
