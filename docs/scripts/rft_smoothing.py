@@ -44,7 +44,7 @@ def main() -> None:
     print(f"{'s':>6}{'beta':>6}{'z smooth':>10}{'z sharp':>9}{'dF_x':>8}{'dF_y':>8}{'dT':>9}  (N, N, N m)")
     worst = [0.0] * 4
     for s in (-1.0, -0.5, 0.0, 0.3, 0.7):
-        for bdeg in (0.0, 30.0, 60.0, 90.0):
+        for bdeg in (0.0, 30.0, 60.0, 85.0, 89.5, 90.0):
             b = math.radians(bdeg)
             out = []
             for f in (smooth, sharp):

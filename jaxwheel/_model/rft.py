@@ -53,7 +53,7 @@ import numpy as np
 
 #: (ε_c, ε_s, ε_m, ε_a) of the smoothed leading-edge switch, orientation sign, friction
 #: cap and normal magnitude |α_gen·n̂|.
-SMOOTHING: tuple[float, float, float, float] = (0.05, 0.05, 0.05, 0.005)
+SMOOTHING: tuple[float, float, float, float] = (0.01, 0.05, 0.05, 0.005)
 
 #: The 20 monomials T_k of ``src/findFit.m`` in its order, as exponents of (x1, x2, x3).
 MONOMIALS: tuple[tuple[int, int, int], ...] = (
