@@ -52,8 +52,8 @@ from jaxwheel import optimize  # noqa: E402
 BETAS = (0, 15, 30, 45, 60, 75, 90)
 SPLITS = {
     "interpolation": [((0, 30, 60, 90), (15, 45, 75))],
-    "leave one out": [(tuple(b for b in BETAS if b != h), (h,)) for h in BETAS],
     "extrapolation": [((0, 15, 30, 45, 60), (75, 90))],
+    "leave one out": [(tuple(b for b in BETAS if b != h), (h,)) for h in BETAS],
 }
 WHEELS = {"smooth": 0.116, "grouser": 0.126}
 QUANT = ("drawbar_N", "lateral_N", "sinkage_m")
@@ -201,6 +201,9 @@ def run_wheel(name, args):
             slip_angle=np.concatenate([t.slip_angle for t in held]),
         )
         table[split] = {m: rms({q: np.concatenate(v[q]) for q in QUANT}, pooled) for m, v in preds.items()}
+        for m, r in table[split].items():
+            fx, fy, z = r["drawbar_N"], r["lateral_N"], 1e3 * r["sinkage_m"]
+            print(f"  RESULT {name} {split:<14}{m:<16}{fx:8.2f}{fy:8.2f}{z:8.2f}", flush=True)
     return table, notes
 
 
