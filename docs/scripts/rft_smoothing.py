@@ -55,7 +55,7 @@ def main() -> None:
             (z1, x1, y1, t1), (z0, x0, y0, t0) = out
             d = (1e3 * (z1 - z0), x1 - x0, y1 - y0, t1 - t0)
             worst = [max(w, abs(v)) for w, v in zip(worst, d, strict=True)]
-            print(f"{s:6.2f}{bdeg:6.0f}{1e3 * z1:9.2f}mm{1e3 * z0:7.2f}mm{d[1]:8.3f}{d[2]:8.3f}{d[3]:9.4f}")
+            print(f"{s:6.2f}{bdeg:6.1f}{1e3 * z1:9.2f}mm{1e3 * z0:7.2f}mm{d[1]:8.3f}{d[2]:8.3f}{d[3]:9.4f}")
     z, x, y, t = worst
     print(f"largest |change|: z {z:.2f} mm, F_x {x:.3f} N, F_y {y:.3f} N, T {t:.4f} N m")
 
