@@ -168,16 +168,16 @@ def run_wheel(name, args):
     published = jax.jit(_rft_rows(jw.ModelOptions(stress="rft", quad_order=12, coarse_order=8), wheel))
     table, notes = {}, []
     for split, folds in ((k, SPLITS[k]) for k in args.splits):
-        preds = {m: {q: [] for q in QUANT} for m in ("regression", "Wong-Reece 3-D", "RFT published", *RFT)}
+        models = ("regression", *(() if args.no_wong_reece else ("Wong-Reece 3-D",)), "RFT published", *RFT)
+        preds = {m: {q: [] for q in QUANT} for m in models}
         held = []
         for fit_b, test_b in folds:
             t0 = time.perf_counter()
             train, test = d.select(np.isin(bdeg, fit_b)), d.select(np.isin(bdeg, test_b))
             held.append(test)
-            got = {
-                "regression": regression(train, test),
-                "Wong-Reece 3-D": wong_reece(wheel, train, test, args.wr_steps),
-            }
+            got = {"regression": regression(train, test)}
+            if not args.no_wong_reece:
+                got["Wong-Reece 3-D"] = wong_reece(wheel, train, test, args.wr_steps)
             got["RFT published"], bad = rft_predict(
                 published, float(RFT_SOIL.phi), float(RFT_SOIL.mu_surf), test
             )
@@ -214,6 +214,7 @@ def main() -> None:
     ap.add_argument("--wr-steps", type=int, default=150)
     ap.add_argument("--json", default=None)
     ap.add_argument("--splits", nargs="+", choices=tuple(SPLITS), default=tuple(SPLITS))
+    ap.add_argument("--no-wong-reece", action="store_true", help="leave the Wong-Reece fits out (time)")
     args = ap.parse_args()
     out = {}
     for name in (args.wheel,) if args.wheel else tuple(WHEELS):
