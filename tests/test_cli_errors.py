@@ -185,7 +185,6 @@ def test_library_validation_message_reaches_the_user(capsys, monkeypatch):
 # --- the sub-commands that exist: bad values and files ------------------------------
 
 
-@pytest.mark.skipif("paper" not in SUBCOMMANDS, reason="paper sub-command not on this branch")
 @pytest.mark.parametrize("argv", [["--stress-slip", "5"], ["--gravity", "jupiter"]])
 def test_paper_bad_values(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -194,7 +193,6 @@ def test_paper_bad_values(argv, capsys, tmp_path, monkeypatch):
     _assert_one_error_line(err, argv[1])
 
 
-@pytest.mark.skipif("optimize-pressure" not in SUBCOMMANDS, reason="optimize-pressure not on this branch")
 @pytest.mark.parametrize("argv", [["--mass", "-1"], ["--mass", "nan"]])
 def test_optimize_pressure_bad_values(argv, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -203,7 +201,6 @@ def test_optimize_pressure_bad_values(argv, capsys, tmp_path, monkeypatch):
     _assert_one_error_line(err, argv[0])
 
 
-@pytest.mark.skipif("fit" not in SUBCOMMANDS, reason="fit sub-command not on this branch")
 def test_fit_missing_and_bad_files(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     missing = tmp_path / "missing.csv"
@@ -230,10 +227,10 @@ def test_the_command_exits_with_main_status_and_flushed_output(tmp_path):
     env = dict(os.environ, JAXWHEEL_NO_CACHE="1", PYTHONPATH=str(Path(__file__).parents[1]))
     argv = [sys.executable, "-m", "jaxwheel.cli", "optimize-pressure", "--preset", "paper"]
     bad = subprocess.run(argv + ["--bounds", "2000", "1000"], env=env, capture_output=True, text=True,
-                         cwd=str(tmp_path), timeout=120)  # fmt: skip
+                         cwd=str(tmp_path))  # fmt: skip
     assert bad.returncode == 2
     assert bad.stderr.strip().endswith("need finite 0 < lower < upper") and bad.stdout == ""
     # --help leaves through argparse's SystemExit (the usual exit), status 0, text on stdout
     helped = subprocess.run(argv + ["--help"], env=env, capture_output=True, text=True,
-                            cwd=str(tmp_path), timeout=120)  # fmt: skip
+                            cwd=str(tmp_path))  # fmt: skip
     assert helped.returncode == 0 and "--bounds" in helped.stdout

@@ -18,15 +18,14 @@ STRESS_OPTIONS = ("wong-reece", "rft")
 #: Ploughing-face mechanisms of the RFT model (docs/model.md, "Resistive-force theory").
 PLOUGHING_OPTIONS = ("none", "heave-friction")
 #: How sin/cos/tan are computed (jaxwheel._numerics.trig): "auto" lets the batched layer choose by
-#: batch size (:data:`POLYNOMIAL_TRIG_POINTS`), the per-lane core then uses the enclosing
-#: choice (default "xla").
+#: batch size (:data:`POLYNOMIAL_TRIG_POINTS`); a per-lane call with "auto" uses "xla".
 TRIG_OPTIONS = ("auto", "xla", "polynomial")
 #: Batched calls with at least this many points trace the polynomial trig under
 #: ``trig="auto"``: the one-shot break-even, where the run time the polynomials save
 #: (48 → 29 µs a point in float64) has paid for the compile time they add (11 s for a
-#: sweep program), measured at 5.7·10⁵ points (``python -m benchmarks.trig_compile_cost``,
-#: benchmarks/RESULTS.md). A program run again, or loaded from a
-#: compilation cache, is worth ``trig="polynomial"`` at any size.
+#: sweep program), measured at 5.7·10⁵ points (docs/development.md, "Trig per program").
+#: A program run again, or loaded from a compilation cache, is worth
+#: ``trig="polynomial"`` at any size.
 POLYNOMIAL_TRIG_POINTS = 500_000
 #: Options of the 3-D model: :meth:`ModelOptions.as_dict` omits them at their defaults, so
 #: records of the seed model keep the keys they always had. ``trig`` changes no value
@@ -81,8 +80,8 @@ class ModelOptions:
             (jaxwheel._numerics.trig's kernels: a 10⁴-point sweep runs ×1.7 faster and compiles
             in twice the time) or
             ``"auto"`` (the batched layer picks "polynomial" from
-            :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; the per-lane core
-            keeps the enclosing choice, "xla" by default).
+            :data:`POLYNOMIAL_TRIG_POINTS` points up, else "xla"; a per-lane call
+            with "auto" uses "xla").
         stress: the soil model, ``"wong-reece"`` (the seed paper's, default) or ``"rft"``
             (3-D granular resistive-force theory on a rigid wheel's rim and side faces,
             :mod:`jaxwheel._model.rft`; it reads the soil's ``gamma``, ``phi`` and ``mu_surf``
