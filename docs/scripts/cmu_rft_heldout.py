@@ -210,7 +210,7 @@ def run_wheel(name, args):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--wheel", choices=tuple(WHEELS), default=None)
-    ap.add_argument("--rft-steps", type=int, default=40)
+    ap.add_argument("--rft-steps", type=int, default=25)
     ap.add_argument("--wr-steps", type=int, default=150)
     ap.add_argument("--json", default=None)
     ap.add_argument("--splits", nargs="+", choices=tuple(SPLITS), default=tuple(SPLITS))
