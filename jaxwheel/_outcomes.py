@@ -109,6 +109,18 @@ _ALL = (
         "required drawbar pull not reached for any slip <= 1",
         reported_when=False,
     ),
+    Reason(
+        "sinkage_within_limit",
+        "sinkage above limit",
+        "dynamic sinkage z above the design's sinkage limit (max_sinkage)",
+        reported_when=False,
+    ),
+    Reason(
+        "slip_within_limit",
+        "slip above limit",
+        "operating slip above the design's slip limit (max_slip)",
+        reported_when=False,
+    ),
     Reason("objective_undefined", "objective undefined", "the model gives no objective value"),
     Reason(
         "rigid_cut",

@@ -2,7 +2,8 @@
 
 Pure objectives ``(soil, wheel, load) -> scalar`` and optax loops on exact (implicit)
 gradients: the wheel pressure (or design) that maximises tractive efficiency, and soil
-parameters identified from single-wheel test data.
+parameters identified from single-wheel test data, and the rover-level figures (operating
+slip, energy per metre, steepest slope).
 """
 
 if __name__ != "jaxwheel.optimize":  # imported by its folder name from a checkout's root
@@ -36,10 +37,13 @@ from ._fit_record import FIT_SCHEMA as FIT_SCHEMA
 from ._fit_record import FittedModel as FittedModel
 from ._fit_record import fitted_model as fitted_model
 from ._fit_record import read_fit as read_fit
+from ._grid import objective_grid as objective_grid
+from ._objectives import EnergyAtDrawbar as EnergyAtDrawbar
 from ._objectives import EtaAtDrawbar as EtaAtDrawbar
 from ._objectives import EtaAtSlip as EtaAtSlip
 from ._objectives import MeanEtaOverBand as MeanEtaOverBand
 from ._objectives import ObjectiveEval as ObjectiveEval
+from ._objectives import energy_per_metre as energy_per_metre
 from ._objectives import eta_at_drawbar as eta_at_drawbar
 from ._objectives import eta_at_slip as eta_at_slip
 from ._objectives import mean_eta_over_band as mean_eta_over_band
@@ -47,6 +51,9 @@ from ._predict import PREDICT_SCHEMA as PREDICT_SCHEMA
 from ._predict import Prediction as Prediction
 from ._predict import predict as predict
 from ._result import OptimumResult as OptimumResult
+from ._rover import Rover as Rover
+from ._rover import operating_point as operating_point
+from ._rover import steepest_slope as steepest_slope
 from ._search1d import objective_curve as objective_curve
 from ._search1d import optimal_pressure as optimal_pressure
 from ._step import default_optimizer as default_optimizer

@@ -59,7 +59,8 @@ def ascent(
 
     ``u_start``, ``u_lo``, ``u_hi`` and ``scale`` have one row per start and one column
     per optimised field; the fixed fields ride along with a zero-width box. History:
-    ``u`` (iterations, starts, fields), ``value``, ``ok`` (iterations, starts),
+    ``u`` (iterations, starts, fields), ``score`` (the objective's, maximised), ``ok``
+    (iterations, starts),
     ``grad_u`` (d merit / du), ``ev`` (the evaluations, leaves (iterations, starts)).
     """
     dtype = batcher.dtype
@@ -78,20 +79,20 @@ def ascent(
     # name that holds across processes, so its programs are compiled as usual.
     static_key = "default optimizer" if optimizer is default_optimizer() else None
     state = batcher.runner(_init_state, (v,), static, static_key)
-    hist: dict[str, list] = {"u": [], "value": [], "ok": [], "grad_u": [], "ev": []}
+    hist: dict[str, list] = {"u": [], "score": [], "ok": [], "grad_u": [], "ev": []}
     for it in range(max_iter):
         _merit, grad, ev, ok = batcher.merit_and_gradient(v, u_ref, sc, w)
         v_new, state = batcher.runner(_projected_update, (grad, state, v, v_lo, v_hi), static, static_key)
         v_new = np.asarray(v_new)
         hist["u"].append((u_ref + sc * v)[:, idx])
-        hist["value"].append(np.asarray(ev.value))
+        hist["score"].append(np.asarray(ev.score))
         hist["ok"].append(np.asarray(ok))
         hist["grad_u"].append((-np.asarray(grad) / full_scale)[:, idx])  # d merit / du
         hist["ev"].append(jax.tree_util.tree_map(np.asarray, ev))
         move = float(np.max(np.abs((v_new - v) * full_scale)))
         v = v_new
         if callback is not None:
-            vals = np.where(hist["ok"][-1], hist["value"][-1], -np.inf)
+            vals = np.where(hist["ok"][-1], hist["score"][-1], -np.inf)
             callback("ascent", it + 1, max_iter, float(np.max(vals)) if np.isfinite(vals).any() else None)
         # Sign steps never idle, so a quiet step means converged, or pinned on a bound
         # by the projection.

@@ -11,7 +11,12 @@ bottomed_out         not bottomed out: δ_t ≤ h                    (h − δ_t
 eta_exceeds_one      not so: η ≤ 1 at every slip the objective    1 − η_max
                      uses (the power balance)
 drawbar_reachable    DP(s) = DP_req for some s ∈ [0, 1]           (DP(1) − DP_req) / W
+sinkage_within_limit z ≤ max_sinkage at every slip used           1 − z / max_sinkage
+slip_within_limit    s ≤ max_slip at every slip used              1 − s / max_slip
 ==================== ============================================ =========================
+
+The two limits are the design's own (``optimal_design(max_sinkage=, max_slip=)``;
+infinite by default, when they always hold with margin 1).
 
 Each name is the condition's one name (:data:`jaxwheel.REASONS`): the
 :class:`jaxwheel.Validity` flag, the reason code and the key in records.
@@ -52,6 +57,8 @@ CONSTRAINTS: tuple[str, ...] = (
     "bottomed_out",
     "eta_exceeds_one",
     "drawbar_reachable",
+    "sinkage_within_limit",
+    "slip_within_limit",
 )
 
 #: What a violated constraint means, for messages: the text of ``jaxwheel.REASONS``,
@@ -83,7 +90,16 @@ def margins(ev: ObjectiveEval) -> dict[str, jax.Array]:
         "bottomed_out": xp.where(feasible, (ev.h - ev.delta_t) / ev.h, 1.0),
         "eta_exceeds_one": xp.where(feasible, _nan_to(xp, 1.0 - ev.eta_max, 0.0), 1.0),
         "drawbar_reachable": xp.where(feasible, _nan_to(xp, ev.dp_reach / ev.W, -1.0), 1.0),
+        "sinkage_within_limit": _limit_margin(xp, ev.sinkage, ev.max_sinkage, feasible),
+        "slip_within_limit": _limit_margin(xp, ev.slip_max, ev.max_slip, feasible),
     }
+
+
+def _limit_margin(xp, x, limit, feasible):
+    """1 − x/limit (1 without a limit, or where the design has no equilibrium)."""
+    finite = xp.isfinite(limit)
+    safe = xp.where(finite, limit, 1.0)
+    return xp.where(feasible & finite, _nan_to(xp, 1.0 - x / safe, -1.0), 1.0)
 
 
 def satisfied(ev: ObjectiveEval) -> dict[str, jax.Array]:
@@ -98,12 +114,14 @@ def satisfied(ev: ObjectiveEval) -> dict[str, jax.Array]:
         "bottomed_out": moot | ~v.bottomed_out,
         "eta_exceeds_one": moot | ~v.eta_exceeds_one,
         "drawbar_reachable": moot | ~v.dynamic_equilibrium | ev.drawbar_reachable,
+        "sinkage_within_limit": moot | ~v.dynamic_equilibrium | ~(ev.sinkage > ev.max_sinkage),
+        "slip_within_limit": moot | ~(ev.slip_max > ev.max_slip),
     }
 
 
 def admissible(ev: ObjectiveEval) -> jax.Array:
     """Every constraint holds and the objective has a finite value."""
-    ok = jnp.isfinite(ev.value)
+    ok = jnp.isfinite(ev.score)
     for flag in satisfied(ev).values():
         ok = ok & flag
     return ok
@@ -121,6 +139,6 @@ def violated(ev: ObjectiveEval, index: int | tuple = ()) -> list[str]:
     """Names of the constraints violated by one (concrete) evaluation ``ev[index]``."""
     flags = satisfied(ev)
     out = [name for name in CONSTRAINTS if not bool(np.asarray(flags[name])[index])]
-    if not out and not bool(np.isfinite(np.asarray(ev.value)[index])):
+    if not out and not bool(np.isfinite(np.asarray(ev.score)[index])):
         out.append("objective_undefined")
     return out

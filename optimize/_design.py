@@ -18,9 +18,18 @@ from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
 from ._ascent import ascent
 from ._constraints import CONSTRAINTS, margins, violated
-from ._evaluation import DEFAULT_OPTIONS, FIELDS, Batcher, Progress, check_bounds, index, prepare
+from ._evaluation import (
+    DEFAULT_OPTIONS,
+    FIELDS,
+    Batcher,
+    Progress,
+    check_bounds,
+    check_limits,
+    index,
+    prepare,
+)
 from ._objectives import Objective
-from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum
+from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum, scan_record
 from ._step import default_optimizer
 
 
@@ -47,14 +56,14 @@ def _active(fields, u_best, lo, hi, ev_best, tol: float, active_tol: float) -> l
     return active
 
 
-def _samples(batch, u_s: np.ndarray, callback) -> dict:
+def _samples(batch, objective, u_s: np.ndarray, callback) -> dict:
     """The start stage: objective, admissibility and failing constraints at each random
     sample (rows of ``u_s``), as the result's ``scan`` record."""
     ev_s, ok_s = batch(u_s)
     if callback is not None:
         callback("scan", len(u_s), len(u_s), None)
     names = [violated(ev_s, j) for j in range(len(u_s))]
-    return {"x": np.exp(u_s), "objective": np.asarray(ev_s.value), "admissible": ok_s, "violated": names}
+    return scan_record(objective, ev_s, np.exp(u_s), ok_s, violated=names)
 
 
 def optimal_design(
@@ -66,6 +75,8 @@ def optimal_design(
     *,
     options: ModelOptions = DEFAULT_OPTIONS,
     torque: str | None = None,
+    max_sinkage: float = float("inf"),
+    max_slip: float = float("inf"),
     n_samples: int = 64,
     n_starts: int = 2,
     seed: int = 0,
@@ -77,7 +88,7 @@ def optimal_design(
     callback: Progress | None = None,
     runner: Runner = direct_call,
 ) -> OptimumResult:
-    """Maximise ``objective`` jointly over several wheel fields within a box.
+    """Optimise ``objective`` (η up, energy down) jointly over wheel fields within a box.
 
     Fields (any of ``P_w``, ``D``, ``b``, ``h``; SI units) are optimised as logarithms,
     projected onto the box ``bounds``. Starts: the best admissible of ``n_samples``
@@ -93,6 +104,9 @@ def optimal_design(
         objective: one of :mod:`optimize._objectives`.
         bounds: field -> (lower, upper), 0 < lower < upper.
         options, torque: model options (``torque`` overrides).
+        max_sinkage, max_slip: limits on the dynamic sinkage [m] and the slip [-] at
+            the slips the objective uses (constraints ``sinkage_within_limit``,
+            ``slip_within_limit``; inf: none).
         n_samples, n_starts, seed: the random start stage.
         penalty_weight: ρ of the exterior penalty (η is O(1), margins dimensionless).
         max_iter, tol: the optax loop (stop when every start moves < ``tol`` in log).
@@ -108,13 +122,16 @@ def optimal_design(
     for name, v, low in (("n_samples", n_samples, 1), ("n_starts", n_starts, 1)):
         if not isinstance(v, int) or not low <= v <= 100000:
             raise ValueError(f"optimal_design: {name} = {v!r} is outside the valid range [{low}, 100000]")
-    soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(n_starts, objective, soil, wheel, load, fields, options, dtype, runner)
+    limits = check_limits(max_sinkage, max_slip)
+    soil, wheel, load, objective, options, dtype = prepare(
+        soil, wheel, load, objective, options, torque, fields
+    )
+    batch = Batcher(n_starts, objective, soil, wheel, load, fields, options, dtype, runner, limits)
     lo = np.log([box[f][0] for f in fields])
     hi = np.log([box[f][1] for f in fields])
     u_s = lo + (hi - lo) * np.random.default_rng(seed).random((n_samples, len(fields)))
-    scan = _samples(batch, u_s, callback)
-    value_s, ok_s = scan["objective"], scan["admissible"]
+    scan = _samples(batch, objective, u_s, callback)
+    value_s, ok_s = scan["score"], scan["admissible"]
     common = common_fields(objective, options, fields, box, scan)
     good = np.nonzero(ok_s)[0]
     if good.size == 0:
@@ -135,4 +152,4 @@ def optimal_design(
     if at is None:
         raise AssertionError("unreachable: the starts are admissible")  # pragma: no cover
     active = _active(fields, hist["u"][at], lo, hi, index(hist["ev"], at), tol, active_tol)
-    return optimum(common, hist, at, active, batch.evaluations, np.exp(u_start), objective.name)
+    return optimum(common, hist, at, active, batch.evaluations, np.exp(u_start), objective)

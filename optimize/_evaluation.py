@@ -49,32 +49,34 @@ def design(wheel: Wheel, u: jax.Array) -> Wheel:
     return wheel.replace(**{f: jnp.exp(u[i]) for i, f in enumerate(FIELDS)})
 
 
-def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, weight, options):
+def _neg_merit(v, u_ref, scale, objective, soil, wheel, load, limits, weight, options):
     u = u_ref + scale * v
     ev = objective.evaluate(soil, design(wheel, u), load, options)
-    # Outside the admissible set the value can be NaN; it is replaced by 0 there so the
+    ev = dataclasses.replace(ev, max_sinkage=limits[0], max_slip=limits[1])
+    # Outside the admissible set the score can be NaN; it is replaced by 0 there so the
     # penalty alone steers. The core computes such lanes on finite placeholders, so the
     # zero cotangent stays finite.
-    value = jnp.where(jnp.isfinite(ev.value), ev.value, 0.0)
+    value = jnp.where(jnp.isfinite(ev.score), ev.score, 0.0)
     merit = value - weight * penalty(ev)
     return -merit, (ev, admissible(ev))
 
 
 @jw.jit(static_argnames=("options",), profile="latency")
 def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
-    """Per lane (rows of v): the merit (η − weight·penalty) at u = u_ref + scale·v, its
-    exact gradient d(−merit)/dv, the objective's data and admissibility: (merit,
-    gradient, evaluation, admissible). ``problem`` = (objective, soil, wheel, load).
+    """Per lane (rows of v): the merit (score − weight·penalty) at u = u_ref + scale·v,
+    its exact gradient d(−merit)/dv, the objective's data and admissibility: (merit,
+    gradient, evaluation, admissible). ``problem`` = (objective, soil, wheel, load,
+    limits), limits = (max_sinkage [m], max_slip [-]).
     Compiled once per objective type, options, dtype and lane count; "latency" profile
     (few lanes, a few dozen calls: compilation is the cost). A non-finite gradient (a
     lane outside every equilibrium) is returned as 0, so that an ascent iterate holds
     still there instead of turning into NaN."""
     TRACE_COUNTS["merit_and_gradient"] += 1
-    objective, soil, wheel, load = problem
+    objective, soil, wheel, load, limits = problem
 
     def lanes(v):
         def f(vi, ui, si):
-            return _neg_merit(vi, ui, si, objective, soil, wheel, load, weight, options)
+            return _neg_merit(vi, ui, si, objective, soil, wheel, load, limits, weight, options)
 
         return jax.vmap(f)(v, u_ref, scale)
 
@@ -83,13 +85,14 @@ def _merit_and_gradient(v, u_ref, scale, problem, weight, *, options):
     return -neg, jnp.where(jnp.isfinite(grad), grad, 0.0), ev, ok
 
 
-def prepare(soil, wheel, load, objective, options, torque):
-    """Eager checks (inputs, objective, one design) and the common dtype cast."""
+def prepare(soil, wheel, load, objective, options, torque, fields=FIELDS):
+    """Eager checks (inputs, objective, one design) and the common dtype cast; a rigid
+    wheel only where ``fields`` (those varied) leave out P_w."""
     if not hasattr(objective, "evaluate") or not hasattr(objective, "cost"):
         raise TypeError(f"objective must be one of optimize's objectives, got {type(objective).__name__}")
     objective.validate()
     validate_inputs(soil, wheel, load, None)
-    if wheel.rigid:
+    if wheel.rigid and "P_w" in fields:
         raise ValueError("wheel.rigid = True: a rigid wheel has no pressure P_w to optimise")
     for name, tree in (("soil", soil), ("wheel", wheel), ("load", load)):
         for leaf in jax.tree_util.tree_leaves(tree):
@@ -106,6 +109,17 @@ def prepare(soil, wheel, load, objective, options, torque):
         options,
         dtype,
     )
+
+
+def check_limits(max_sinkage: float, max_slip: float) -> tuple[float, float]:
+    """The design limits as floats (inf: none); a ValueError unless positive (not NaN)."""
+    out = []
+    for name, v in (("max_sinkage", max_sinkage), ("max_slip", max_slip)):
+        v = float(v)
+        if not v > 0.0:
+            raise ValueError(f"{name} = {v!r} must be positive (inf: no limit)")
+        out.append(v)
+    return out[0], out[1]
 
 
 def check_bounds(name: str, lo: float, hi: float) -> tuple[float, float]:
@@ -126,11 +140,22 @@ class Batcher:
     counting the lanes computed."""
 
     def __init__(
-        self, lanes, objective, soil, wheel, load, fields, options, dtype, runner: Runner = direct_call
+        self,
+        lanes,
+        objective,
+        soil,
+        wheel,
+        load,
+        fields,
+        options,
+        dtype,
+        runner: Runner = direct_call,
+        limits: tuple[float, float] = (math.inf, math.inf),
     ):
         self.lanes = lanes
         self.runner = runner
-        self.args = (objective, soil, wheel, load)
+        limits = tuple(np.asarray(x, dtype) for x in limits)
+        self.args = (objective, soil, wheel, load, limits)
         self.fields = fields
         self.index = [FIELDS.index(f) for f in fields]
         self.base = np.log([float(getattr(wheel, f)) for f in FIELDS])

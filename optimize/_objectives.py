@@ -1,8 +1,9 @@
-"""Design objectives: pure functions (soil, wheel, load) -> tractive efficiency η.
+"""Design objectives: pure functions (soil, wheel, load) -> tractive efficiency η or energy.
 
-Three objectives a wheel designer asks for, each a frozen dataclass registered as a
+Four objectives a wheel designer asks for, each a frozen dataclass registered as a
 pytree (its numbers are leaves, so changing the slip or the drawbar pull does not
-recompile; its sizes are static fields):
+recompile; its sizes are static fields). Each names the quantity it optimises
+(``quantity``: ``"eta"`` [-], maximised, or ``"energy_J_per_m"`` [J/m], minimised):
 
 * :class:`EtaAtSlip` — η(s) at one driving slip s (eq 18);
 * :class:`MeanEtaOverBand` — the mean efficiency over a slip band,
@@ -16,7 +17,13 @@ recompile; its sizes are static fields):
   :func:`jaxwheel.first_root` (a fixed-cost bracket scan and Illinois refinement) on the
   module-level residual :func:`_drawbar_residual`, and differentiated implicitly:
   ds*/dθ = −(∂DP/∂s)⁻¹ ∂DP/∂θ at s*. The total derivative of η(s*(θ), θ) then follows by
-  the chain rule. Forward mode is not available through ``jax.custom_vjp``.
+  the chain rule. Forward mode is not available through ``jax.custom_vjp``;
+* :class:`EnergyAtDrawbar` — the energy a rover of N such wheels spends per metre
+  travelled at that operating point, E = N·T/(r(1 − s*)) [J/m] (the axle work T·ω per
+  wheel over the ground speed r·ω·(1 − s)), minimised.
+
+The searches maximise each evaluation's ``score``: η itself, or −E/(N·W) for the
+energy (dimensionless, O(1) like η, so one penalty weight serves both).
 
 Every ``evaluate`` returns an :class:`ObjectiveEval`: the value and everything the
 constraints (:mod:`optimize._constraints`) need, as data (nothing raises under jit),
@@ -67,8 +74,14 @@ class ObjectiveEval:
     """One evaluation of an objective, with the data its constraints need.
 
     Attributes:
-        value: the objective η [-]; NaN where the model gives no number.
+        score: what the searches maximise: η, or −E/(N·W) for :class:`EnergyAtDrawbar`
+            (NaN where the model gives no number).
+        eta: η [-] at the operating slip (the band: its mean); NaN where undefined.
+        energy_J_per_m: energy per metre travelled of one wheel at the operating slip,
+            T/(r(1 − s)) [J/m] (NaN for a band).
         slip: the operating slip (EtaAtSlip: s; band: its midpoint; drawbar: s*).
+        slip_max: the largest slip the objective used (the band: s1) [-].
+        sinkage: the largest dynamic sinkage z [m] at the slips the objective used.
         eta_max: the largest η the objective used (the power-balance check η ≤ 1).
         dp_reach: DP(s=1) − DP_req [N] for :class:`EtaAtDrawbar` (positive: reachable);
             W elsewhere (no such requirement: margin 1).
@@ -77,6 +90,8 @@ class ObjectiveEval:
         h: deformable section height [m] of the design.
         max_load: the most load this wheel carries at rest [N].
         W: the load [N].
+        max_sinkage: the design's sinkage limit [m] (inf: none; set by the searches).
+        max_slip: the design's slip limit [-] (inf: none; set by the searches).
         validity: the model's flags (:class:`jaxwheel.Validity`): static ones from the
             static solve, dynamic ones reduced over the slips the objective used (all()
             for the good flags, any() for the faults).
@@ -84,8 +99,12 @@ class ObjectiveEval:
             true for the other objectives).
     """
 
-    value: jax.Array
+    score: jax.Array
+    eta: jax.Array
+    energy_J_per_m: jax.Array
     slip: jax.Array
+    slip_max: jax.Array
+    sinkage: jax.Array
     eta_max: jax.Array
     dp_reach: jax.Array
     delta_t: jax.Array
@@ -93,6 +112,8 @@ class ObjectiveEval:
     h: jax.Array
     max_load: jax.Array
     W: jax.Array
+    max_sinkage: jax.Array
+    max_slip: jax.Array
     validity: Validity
     drawbar_reachable: jax.Array
 
@@ -107,18 +128,40 @@ def _any(x: jax.Array) -> jax.Array:
     return jnp.sum(jnp.asarray(x), dtype=jnp.int32) > 0
 
 
-def _record(value, slip, eta_max, dp_reach, static: StaticState, wheel, load, perf, reachable):
+def energy_per_metre(torque: ArrayLike, radius: ArrayLike, slip: ArrayLike, wheels: int = 1) -> jax.Array:
+    """Energy per metre travelled, E = N·T / (r (1 − s)) [J/m].
+
+    Each of the ``wheels`` (N) driven wheels turns at ω under the axle torque T [N·m]
+    (input power T·ω) and the rover moves at v = r ω (1 − s) (eq 9), so the work per
+    metre is N·T·ω / v. Infinite at s = 1 (no travel).
+
+    >>> float(energy_per_metre(2.0, 0.1, 0.2, wheels=4))  # 4 · 2 / (0.1 · 0.8)
+    100.0
+    """
+    return wheels * jnp.asarray(torque) / (jnp.asarray(radius) * (1.0 - jnp.asarray(slip)))
+
+
+def _record(eta, slip, eta_max, dp_reach, static: StaticState, wheel, load, perf, reachable, **kw):
     v = perf.validity
+    dtype = eta.dtype
+    inf = jnp.asarray(jnp.inf, dtype)
+    energy = kw.get("energy", energy_per_metre(perf.T, jnp.asarray(wheel.D, dtype) / 2, perf.slip))
     return ObjectiveEval(
-        value=value,
+        score=kw.get("score", eta),
+        eta=eta,
+        energy_J_per_m=jnp.asarray(energy, dtype),
         slip=slip,
+        slip_max=kw.get("slip_max", slip),
+        sinkage=jnp.max(perf.z),
         eta_max=eta_max,
         dp_reach=dp_reach,
         delta_t=static.delta_t,
         theta_t=static.theta_t,
-        h=jnp.asarray(wheel.h, value.dtype),
+        h=jnp.asarray(wheel.h, dtype),
         max_load=static.max_load,
-        W=jnp.asarray(load.W, value.dtype),
+        W=jnp.asarray(load.W, dtype),
+        max_sinkage=inf,
+        max_slip=inf,
         # Every flag of the slips used, reduced (all() for the conditions that should
         # hold, any() for the others); the static ones from the static solve.
         validity=dataclasses.replace(
@@ -150,6 +193,7 @@ class EtaAtSlip:
     slip: ArrayLike
 
     name: ClassVar[str] = "eta_at_slip"
+    quantity: ClassVar[str] = "eta"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -188,6 +232,7 @@ class MeanEtaOverBand:
     order: int = dataclasses.field(default=8, metadata=dict(static=True))
 
     name: ClassVar[str] = "mean_eta_over_band"
+    quantity: ClassVar[str] = "eta"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -220,7 +265,9 @@ class MeanEtaOverBand:
         p = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, options))(slips)
         value = jnp.sum(jnp.asarray(w, dtype) * p.eta)  # weights sum to 1: a mean
         W = jnp.asarray(load.W, dtype)
-        return _record(value, 0.5 * (s0 + s1), jnp.max(p.eta), W, static, wheel, load, p, jnp.ones((), bool))
+        nan = jnp.asarray(jnp.nan, dtype)
+        return _record(value, 0.5 * (s0 + s1), jnp.max(p.eta), W, static, wheel, load, p,
+                       jnp.ones((), bool), energy=nan, slip_max=s1)  # fmt: skip
 
 
 def _drawbar_residual(slip, args, options):
@@ -247,17 +294,20 @@ class EtaAtDrawbar:
     refine_steps: int = dataclasses.field(default=12, metadata=dict(static=True))
 
     name: ClassVar[str] = "eta_at_drawbar"
+    quantity: ClassVar[str] = "eta"
 
     def __post_init__(self) -> None:
         self.validate()
 
     def validate(self) -> None:
         """ValueError for a negative DP_required or root-finder sizes out of range."""
-        check_range("EtaAtDrawbar", "DP_required", self.DP_required, unit="N")
+        check_range(type(self).__name__, "DP_required", self.DP_required, unit="N")
         for field, lo in (("scan_points", 4), ("refine_steps", 2)):
             v = getattr(self, field)
             if not isinstance(v, int) or not lo <= v <= 1024:
-                raise ValueError(f"EtaAtDrawbar.{field} = {v!r} is outside the valid range [{lo}, 1024]")
+                raise ValueError(
+                    f"{type(self).__name__}.{field} = {v!r} is outside the valid range [{lo}, 1024]"
+                )
 
     @property
     def cost(self) -> int:
@@ -269,31 +319,84 @@ class EtaAtDrawbar:
     def evaluate(
         self, soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
     ) -> ObjectiveEval:
-        static = solve_static(soil, wheel, load, options)
-        dtype = jnp.result_type(wheel.D)
-        dp_req = jnp.asarray(self.DP_required, dtype)
-        s_star, found = first_root(
-            _drawbar_residual,
-            options,
-            self.scan_points,
-            self.refine_steps,
-            jnp.zeros((), dtype),
-            jnp.ones((), dtype),
-            (soil, wheel, load, static, dp_req),
-        )
-        # η at s*, and DP at s = 1 for the reachability margin, in one vmapped call (one
-        # traced copy of the model instead of two: it halves this part of the compile).
-        both = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, options))(
-            jnp.stack([s_star, jnp.ones((), dtype)])
-        )
-        p = jax.tree_util.tree_map(lambda x: x[0], both)
-        dp_full = both.DP[1]
-        nan = jnp.asarray(jnp.nan, dtype)
-        value = jnp.where(found, p.eta, nan)
-        return _record(value, s_star, value, dp_full - dp_req, static, wheel, load, p, found)
+        return _at_drawbar(self, soil, wheel, load, options)
 
 
-Objective = EtaAtSlip | MeanEtaOverBand | EtaAtDrawbar
+def _at_drawbar(objective, soil, wheel, load, options, wheels: int = 0) -> ObjectiveEval:
+    """The operating point s* of ``objective`` (DP(s*) = its DP_required) and the
+    evaluation there; ``wheels`` > 0: the score is the energy's, −E/(N·W)."""
+    static = solve_static(soil, wheel, load, options)
+    dtype = jnp.result_type(wheel.D)
+    dp_req = jnp.asarray(objective.DP_required, dtype)
+    s_star, found = first_root(
+        _drawbar_residual,
+        options,
+        objective.scan_points,
+        objective.refine_steps,
+        jnp.zeros((), dtype),
+        jnp.ones((), dtype),
+        (soil, wheel, load, static, dp_req),
+    )
+    # η at s*, and DP at s = 1 for the reachability margin, in one vmapped call (one
+    # traced copy of the model instead of two: it halves this part of the compile).
+    both = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, options))(
+        jnp.stack([s_star, jnp.ones((), dtype)])
+    )
+    p = jax.tree_util.tree_map(lambda x: x[0], both)
+    dp_full = both.DP[1]
+    nan = jnp.asarray(jnp.nan, dtype)
+    eta = jnp.where(found, p.eta, nan)
+    energy = jnp.where(found, energy_per_metre(p.T, jnp.asarray(wheel.D, dtype) / 2, s_star), nan)
+    W = jnp.asarray(load.W, dtype)
+    score = -energy / W if wheels else eta
+    return _record(eta, s_star, eta, dp_full - dp_req, static, wheel, load, p, found, energy=energy,
+                   score=score)  # fmt: skip
+
+
+@pytree_dataclass
+class EnergyAtDrawbar:
+    """The energy per metre E = N·T/(r(1 − s*)) [J/m] of a rover on ``wheels`` (N) such
+    wheels, at the operating slip s* where DP(s*) = ``DP_required`` [N] per wheel
+    (as :class:`EtaAtDrawbar`; :func:`energy_per_metre`). Minimised: the searches
+    maximise the score −E/(N·W). On flat ground (DP_required = 0) it is the energy of
+    rolling resistance, where η at the operating point is 0 for every design.
+
+    Cost: ``scan_points + refine_steps + 2`` model evaluations.
+    """
+
+    DP_required: ArrayLike
+    wheels: int = dataclasses.field(default=1, metadata=dict(static=True))
+    scan_points: int = dataclasses.field(default=16, metadata=dict(static=True))
+    refine_steps: int = dataclasses.field(default=12, metadata=dict(static=True))
+
+    name: ClassVar[str] = "energy_at_drawbar"
+    quantity: ClassVar[str] = "energy_J_per_m"
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """ValueError for a negative DP_required, wheels < 1 or root-finder sizes out of range."""
+        EtaAtDrawbar.validate(self)
+        if isinstance(self.wheels, bool) or not isinstance(self.wheels, int) or self.wheels < 1:
+            raise ValueError(f"EnergyAtDrawbar.wheels = {self.wheels!r} must be an int >= 1")
+
+    @property
+    def cost(self) -> int:
+        return self.scan_points + self.refine_steps + 2
+
+    def describe(self) -> str:
+        return (f"energy per metre of {self.wheels} wheel(s) at drawbar pull DP = "
+                f"{float(self.DP_required):g} N per wheel")  # fmt: skip
+
+    def evaluate(
+        self, soil: Soil, wheel: Wheel, load: Load, options: ModelOptions = DEFAULT_OPTIONS
+    ) -> ObjectiveEval:
+        ev = _at_drawbar(self, soil, wheel, load, options, wheels=self.wheels)
+        return dataclasses.replace(ev, energy_J_per_m=self.wheels * ev.energy_J_per_m)
+
+
+Objective = EtaAtSlip | MeanEtaOverBand | EtaAtDrawbar | EnergyAtDrawbar
 
 
 def eta_at_slip(
@@ -308,7 +411,7 @@ def eta_at_slip(
     """
     objective = EtaAtSlip(slip)
     objective.validate()
-    return objective.evaluate(soil, wheel, load, options).value
+    return objective.evaluate(soil, wheel, load, options).eta
 
 
 def mean_eta_over_band(
@@ -323,7 +426,7 @@ def mean_eta_over_band(
     """Mean η over the slip band [s0, s1] (Gauss–Legendre, ``order`` nodes)."""
     objective = MeanEtaOverBand(s0, s1, order)
     objective.validate()
-    return objective.evaluate(soil, wheel, load, options).value
+    return objective.evaluate(soil, wheel, load, options).eta
 
 
 def eta_at_drawbar(
@@ -332,4 +435,4 @@ def eta_at_drawbar(
     """η at the smallest slip where DP(s) = ``DP_required`` [N] (implicit root in s)."""
     objective = EtaAtDrawbar(DP_required)
     objective.validate()
-    return objective.evaluate(soil, wheel, load, options).value
+    return objective.evaluate(soil, wheel, load, options).eta

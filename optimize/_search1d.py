@@ -54,10 +54,11 @@ import jaxwheel as jw
 from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
 from ._ascent import ascent
-from ._constraints import CONSTRAINTS, satisfied, violated
-from ._evaluation import DEFAULT_OPTIONS, Batcher, Progress, check_bounds, index, prepare
+from ._constraints import CONSTRAINTS, violated
+from ._evaluation import DEFAULT_OPTIONS, Batcher, Progress, check_bounds, check_limits, index, prepare
+from ._grid import objective_grid
 from ._objectives import Objective
-from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum
+from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum, scan_record
 from ._step import default_optimizer
 
 
@@ -77,18 +78,19 @@ def _check_counts(**counts: tuple[int, int]) -> None:
             raise ValueError(f"optimal_pressure: {name} = {v!r} is outside the valid range [{lo}, 4096]")
 
 
-def _scan(batch: Batcher, u_scan: np.ndarray, callback: Progress | None):
+def _scan(batch: Batcher, objective, u_scan: np.ndarray, callback: Progress | None):
     """Stage 1: the objective, flags and rigidity at every scan point."""
     ev, ok = batch(u_scan[:, None])
     if callback is not None:
         callback("scan", len(u_scan), len(u_scan), None)
-    scan = {
-        "x": np.exp(u_scan)[:, None],
-        "objective": np.asarray(ev.value),
-        "admissible": ok,
-        "rigid": np.asarray(ev.validity.rigid),
-        "violated": [violated(ev, j) for j in range(len(u_scan))],
-    }
+    scan = scan_record(
+        objective,
+        ev,
+        np.exp(u_scan)[:, None],
+        ok,
+        rigid=np.asarray(ev.validity.rigid),
+        violated=[violated(ev, j) for j in range(len(u_scan))],
+    )
     return ev, scan
 
 
@@ -185,6 +187,8 @@ def optimal_pressure(
     *,
     options: ModelOptions = DEFAULT_OPTIONS,
     torque: str | None = None,
+    max_sinkage: float = float("inf"),
+    max_slip: float = float("inf"),
     n_scan: int = 32,
     n_starts: int = 2,
     boundary_steps: int = 16,
@@ -205,6 +209,7 @@ def optimal_pressure(
         objective: :class:`EtaAtSlip`, :class:`MeanEtaOverBand` or :class:`EtaAtDrawbar`.
         bounds: (P_min, P_max) [Pa], 0 < P_min < P_max.
         options: model options; ``torque`` overrides ``options.torque`` if given.
+        max_sinkage, max_slip: design limits, as in :func:`optimize.optimal_design`.
         n_scan: coarse scan points (≥ 4), log-spaced across the bounds.
         n_starts: starts of the gradient loop (≥ 1).
         boundary_steps: bisection steps per constraint boundary (a scan cell / 2^steps).
@@ -232,18 +237,19 @@ def optimal_pressure(
     """
     p_lo, p_hi = check_bounds("P_w", *bounds)
     _check_counts(n_scan=(n_scan, 4), n_starts=(n_starts, 1), boundary_steps=(boundary_steps, 1))
+    limits = check_limits(max_sinkage, max_slip)
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype, runner)
+    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype, runner, limits)
 
     u_scan = np.linspace(math.log(p_lo), math.log(p_hi), n_scan)
-    ev_scan, scan = _scan(batch, u_scan, callback)
+    ev_scan, scan = _scan(batch, objective, u_scan, callback)
     common = common_fields(objective, options, ("P_w",), {"P_w": (p_lo, p_hi)}, scan)
     runs = _runs(scan["admissible"], scan["rigid"])
     if not runs:
         message = _no_admissible_message(u_scan, scan["violated"], p_lo, p_hi)
         return no_optimum(common, batch.evaluations, np.zeros((0, 1)), message)
 
-    chosen = _starts(runs, scan["objective"], n_starts)
+    chosen = _starts(runs, scan["score"], n_starts)
     lo_edge, hi_edge = _boundaries(
         batch, runs, chosen, u_scan, ev_scan, scan["rigid"], boundary_steps, callback
     )
@@ -255,10 +261,10 @@ def optimal_pressure(
     scale = np.full((n_starts, 1), 0.5 * (u_scan[-1] - u_scan[0]) / (n_scan - 1))
     optimizer = default_optimizer() if optimizer is None else optimizer
     hist = ascent(batch, u_start, u_lo, u_hi, scale, 0.0, max_iter, tol, callback, optimizer)
-    return _answer(common, hist, batch.evaluations, u_start, (lo_edge, hi_edge), tol, objective.name)
+    return _answer(common, hist, batch.evaluations, u_start, (lo_edge, hi_edge), tol, objective)
 
 
-def _answer(common, hist, evaluations, u_start, edges, tol, objective_name) -> OptimumResult:
+def _answer(common, hist, evaluations, u_start, edges, tol, objective) -> OptimumResult:
     """Stage 4's answer: the best admissible iterate, with the constraints (or bounds)
     named at its interval's edges when it sits on one (within ``max(10·tol, 1e-9)``)."""
     at = best_iterate(hist)
@@ -272,7 +278,7 @@ def _answer(common, hist, evaluations, u_start, edges, tol, objective_name) -> O
     for edge in edges:  # (u at the edge, names failing beyond it) of each start, by side
         if abs(hist["u"][it, k, 0] - edge[k][0]) <= atol:
             active += edge[k][1]
-    return optimum(common, hist, at, active, evaluations, np.exp(u_start), objective_name, " Pa")
+    return optimum(common, hist, at, active, evaluations, np.exp(u_start), objective, " Pa")
 
 
 def objective_curve(
@@ -284,27 +290,19 @@ def objective_curve(
     *,
     options: ModelOptions = DEFAULT_OPTIONS,
     torque: str | None = None,
+    max_sinkage: float = float("inf"),
+    max_slip: float = float("inf"),
     lanes: int = 2,
     runner: Runner = direct_call,
 ) -> dict[str, np.ndarray]:
-    """The objective and the constraint flags at each pressure [Pa] (for plots, checks).
+    """The objective and the constraint flags at each pressure [Pa] (for plots, checks):
+    :func:`optimize.objective_grid` over ``{"P_w": pressures}``.
 
-    Returns arrays ``P_w``, ``objective``, ``admissible``, ``rigid`` and one boolean
-    array per constraint name (True: holds). ``lanes`` pressures are evaluated at a time
-    by the searches' objective program; the default, 2, is :func:`optimal_pressure`'s
-    default ``n_starts``, so that the two share one compilation; ``runner`` as there.
+    ``lanes`` pressures are evaluated at a time by the searches' objective program; the
+    default, 2, is :func:`optimal_pressure`'s default ``n_starts``, so that the two
+    share one compilation; ``runner`` as there.
     """
-    soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(lanes, objective, soil, wheel, load, ("P_w",), options, dtype, runner)
-    p = np.asarray(pressures, float)
-    if p.ndim != 1 or not np.all(p > 0):
-        raise ValueError("objective_curve: pressures must be a 1-D vector of positive values [Pa]")
-    ev, ok = batch(np.log(p)[:, None])
-    out = {
-        "P_w": p,
-        "objective": np.asarray(ev.value),
-        "admissible": ok,
-        "rigid": np.asarray(ev.validity.rigid),
-    }
-    out.update({k: np.asarray(v) for k, v in satisfied(ev).items()})
-    return out
+    return objective_grid(
+        soil, wheel, load, objective, {"P_w": pressures}, options=options, torque=torque,
+        max_sinkage=max_sinkage, max_slip=max_slip, lanes=lanes, runner=runner,
+    )  # fmt: skip

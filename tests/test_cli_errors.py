@@ -77,7 +77,7 @@ def test_unknown_command(capsys):
 
 def test_registered_commands_are_the_known_modules():
     """Every registered sub-command comes from a module listed in COMMANDS, one each."""
-    assert set(SUBCOMMANDS) == {"paper", "optimize-pressure", "fit", "predict"}
+    assert set(SUBCOMMANDS) == {"paper", "sweep", "optimize-pressure", "design", "fit", "predict"}
     modules = {m.__name__ for m in cli.COMMANDS}
     assert len(modules) == len(SUBCOMMANDS)
     for name, sub in SUBCOMMANDS.items():
@@ -127,10 +127,8 @@ def test_subcommand_non_numeric_value(name, option, kind, capsys):
 
 def _add_command(monkeypatch, command: str, module: types.ModuleType) -> None:
     """Register ``module`` as the sub-command ``command`` the way the CLI finds its own:
-    a name in ``cli.COMMAND_MODULES`` and a module of the ``jaxwheel.cli`` package."""
-    name = module.__name__
-    monkeypatch.setitem(sys.modules, f"{cli.__name__}.{name}", module)
-    monkeypatch.setitem(cli.COMMAND_MODULES, command, name)
+    a loader in ``cli.COMMAND_LOADERS`` that returns the module."""
+    monkeypatch.setitem(cli.COMMAND_LOADERS, command, lambda: module)
 
 
 def _fake_module(exc: Exception) -> types.ModuleType:

@@ -63,7 +63,7 @@ def test_band_mean_matches_adaptive_quadrature_of_eta(case, band):
         warnings.simplefilter("error")
         integral, err = integrate.quad(lambda s: _eta(wheel, s), s0, s1, epsabs=0.0, epsrel=1e-11, limit=100)
     reference = integral / (s1 - s0)
-    value = float(_evaluate(MeanEtaOverBand(s0, s1), wheel).value)
+    value = float(_evaluate(MeanEtaOverBand(s0, s1), wheel).eta)
     rel = abs(value - reference) / abs(reference)
     assert rel <= BANDS[band], (value, reference, rel)
 
@@ -78,8 +78,8 @@ def test_eta_at_drawbar_operates_at_the_required_pull(case, dp_required):
     W = float(LOAD.W)
     dp = _dp(wheel, s_star)
     assert abs(dp - dp_required) <= DP_TOL * W, (s_star, dp, dp_required)
-    assert float(ev.value) == pytest.approx(_eta(wheel, s_star), rel=1e-12)
+    assert float(ev.eta) == pytest.approx(_eta(wheel, s_star), rel=1e-12)
     below = np.linspace(0.0, s_star, 12)[:-1]
     assert all(_dp(wheel, s) < dp_required for s in below)  # the smallest root
     # and consistent with EtaAtSlip at s*
-    assert float(_evaluate(EtaAtSlip(s_star), wheel).value) == pytest.approx(float(ev.value), rel=1e-12)
+    assert float(_evaluate(EtaAtSlip(s_star), wheel).eta) == pytest.approx(float(ev.eta), rel=1e-12)

@@ -45,7 +45,7 @@ def load_of(gravity: str) -> jw.Load:
 
 
 def grid_best(curve) -> tuple[int, float]:
-    value = np.where(curve["admissible"], curve["objective"], -np.inf)
+    value = np.where(curve["admissible"], curve["eta"], -np.inf)
     j = int(np.argmax(value))
     return j, float(value[j])
 
@@ -54,7 +54,7 @@ def public_grid_eta_at_slip(soil, wheel, load, slip, options):
     """η(P_w) at one slip and its admissibility from the public API alone."""
     p = jw.performance(soil, wheel.replace(P_w=GRID), load, slip, options)
     ok = np.asarray(p.valid) & np.isfinite(np.asarray(p.eta))
-    return {"objective": np.asarray(p.eta), "admissible": ok}
+    return {"eta": np.asarray(p.eta), "admissible": ok}
 
 
 CASES = {
@@ -80,8 +80,8 @@ def test_optimum_matches_dense_grid(name):
     assert curve["admissible"][j - 1] and curve["admissible"][j + 1]
     assert res.active_constraints == ()
     assert abs(res.P_w_opt / GRID[j] - 1.0) <= max(0.01, GRID_STEP)
-    assert abs(res.objective - best) <= 1e-4
-    assert res.objective >= best - 1e-7  # the gradient loop does not lose to the grid
+    assert abs(res.eta - best) <= 1e-4
+    assert res.eta >= best - 1e-7  # the gradient loop does not lose to the grid
     assert res.evaluations < GRID.size * objective.cost
     assert abs(res.gradient["P_w"]) * res.P_w_opt < 1e-3  # stationary: dη/dlog P_w ≈ 0
 
@@ -100,10 +100,10 @@ def test_optimum_on_bottoming_constraint():
     assert 0.0 <= res.margins["bottomed_out"] < 1e-4
     # The constraint binds: the next lower grid pressure bottoms out, and η would rise there.
     assert not curve["bottomed_out"][j - 1] and curve["bottomed_out"][j]
-    assert curve["objective"][j - 1] > curve["objective"][j]
+    assert curve["eta"][j - 1] > curve["eta"][j]
     assert res.gradient["P_w"] < 0.0
     assert GRID[j - 1] <= res.P_w_opt <= GRID[j]  # within one grid step, on the feasible side
-    assert best - 1e-7 <= res.objective <= best + 0.01
+    assert best - 1e-7 <= res.eta <= best + 0.01
 
 
 def test_paper_torque_optimum_on_power_balance():
@@ -116,10 +116,10 @@ def test_paper_torque_optimum_on_power_balance():
     j, best = grid_best(curve)
     assert res.valid and res.torque == "paper"
     assert res.active_constraints == ("eta_exceeds_one",)
-    assert 1.0 - 1e-4 <= res.objective <= 1.0
+    assert 1.0 - 1e-4 <= res.eta <= 1.0
     assert not curve["eta_exceeds_one"][j - 1]  # the next lower grid pressure has η > 1
     assert GRID[j - 1] <= res.P_w_opt <= GRID[j]
-    assert res.objective >= best
+    assert res.eta >= best
 
 
 def test_no_admissible_design_in_bounds():
@@ -127,7 +127,7 @@ def test_no_admissible_design_in_bounds():
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
     res = optimal_pressure(soil, wheel, load, EtaAtSlip(0.2), (500.0, 2000.0), options=TREAD)
     assert not res.valid
-    assert res.P_w_opt is None and res.objective is None and res.design is None
+    assert res.P_w_opt is None and res.eta is None and res.design is None
     assert res.active_constraints == () and res.iterations == 0
     assert "static_equilibrium" in res.message
     record = json.loads(json.dumps(res.to_json(), allow_nan=False))
@@ -149,10 +149,10 @@ def test_implicit_gradient_matches_finite_difference():
     h = 1e-4 * p0
     # Padded to four lanes: the same compiled evaluator as the search.
     vals = objective_curve(soil, wheel, load, objective, [p0 - h, p0 + h, p0, p0], options=TREAD)
-    fd = (vals["objective"][1] - vals["objective"][0]) / (2 * h)
+    fd = (vals["eta"][1] - vals["eta"][0]) / (2 * h)
     assert fd < 0
     np.testing.assert_allclose(res.gradient["P_w"], fd, rtol=2e-4)
-    np.testing.assert_allclose(vals["objective"][2], res.objective, rtol=1e-12)
+    np.testing.assert_allclose(vals["eta"][2], res.eta, rtol=1e-12)
 
 
 def test_joint_design_beats_pressure_alone_and_matches_grid():
@@ -171,8 +171,8 @@ def test_joint_design_beats_pressure_alone_and_matches_grid():
         best = max(best, grid_best(c)[1])
     assert res.valid and set(res.design) == {"P_w", "b"}
     assert "b_max" in res.active_constraints
-    assert res.objective >= best - 1e-6
-    assert res.objective > one_d.objective  # b = 0.1 m is inside the box
+    assert res.eta >= best - 1e-6
+    assert res.eta > one_d.eta  # b = 0.1 m is inside the box
     assert res.evaluations < 60 * 24 * objective.cost
     if before.get("merit_and_gradient"):
         assert _evaluation.TRACE_COUNTS == before  # 1-D and joint share one compilation
@@ -216,9 +216,9 @@ def test_cli_optimize_pressure(tmp_path, capsys):
     text = capsys.readouterr().out
     assert rc == 0 and "active constraints" in text and "P_w*" in text
     record = json.loads(out_json.read_text())
-    expected = {"schema", "P_w_opt", "objective", "objective_name", "iterations", "evaluations"}
-    assert expected | {"active_constraints", "valid", "torque"} <= set(record)
-    assert record["schema"] == "jaxwheel-optimum/1" and record["torque"] == "tread"
+    expected = {"schema", "P_w_opt", "eta", "quantity", "objective_name", "iterations", "evaluations"}
+    assert expected | {"active_constraints", "valid", "readings", "wheel", "case"} <= set(record)
+    assert record["schema"] == "jaxwheel-optimum/2" and record["readings"]["torque"] == "tread"
     assert record["valid"] is True and record["objective_name"] == "eta_at_slip"
     assert isinstance(record["active_constraints"], list) and isinstance(record["evaluations"], int)
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
@@ -259,7 +259,7 @@ res = optimal_pressure(jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(49.05), 
                        (1.0e3, 2.0e4), options=jw.ModelOptions(torque="tread"),
                        runner=_program_store.cached_call)  # fmt: skip
 assert _program_store.store_enabled()
-print(json.dumps([res.design["P_w"], res.objective, res.evaluations, res.valid]))
+print(json.dumps([res.design["P_w"], res.eta, res.evaluations, res.valid]))
 """
 
 
@@ -285,5 +285,5 @@ def test_search_through_the_program_store_equals_the_direct_search(tmp_path):
                            options=TREAD)  # fmt: skip
     assert valid and res.valid
     assert P_w == pytest.approx(res.design["P_w"], rel=1e-12)
-    assert objective == pytest.approx(res.objective, rel=1e-12)
+    assert objective == pytest.approx(res.eta, rel=1e-12)
     assert evaluations == res.evaluations

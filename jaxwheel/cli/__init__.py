@@ -1,46 +1,85 @@
 """The ``jaxwheel`` command line: one package that owns every sub-command.
 
 Each sub-command is a module of this package with ``register(subparsers)`` (it adds its
-parser and sets ``func``, called with the parsed arguments and returning an exit code)
-and is listed in :data:`COMMAND_MODULES` (``COMMANDS``: the modules themselves):
+parser and sets ``func``, called with the parsed arguments and returning an exit code),
+imported by its own function in :data:`COMMAND_LOADERS` (``COMMANDS``: the modules
+themselves):
 
 - ``paper`` (:mod:`.paper`): the seed paper's Table 2 study;
+- ``sweep`` (:mod:`.sweep`): drawbar pull, torque, η, sinkage and validity over slip;
 - ``optimize-pressure`` (:mod:`.optimize_pressure`): the wheel pressure of best η;
+- ``design`` (:mod:`.design`): the joint search over P_w, D, b and h;
 - ``fit`` (:mod:`.fit`): soil parameters from single-wheel test data (2-D or 3-D model);
 - ``predict`` (:mod:`.predict`): a fitted model on data rows.
 
-Options several sub-commands share live in :mod:`._common`. A bad argument or input file
-ends with a one-line message on stderr and exit status 2, never a traceback. The CLI
-(not the library) switches JAX to float64. ``python -m jaxwheel.cli`` runs it too.
+The case options the wheel-evaluating commands share (wheel, soil, load or rover,
+readings) and their records live in :mod:`._case` and :mod:`._load`; other shared
+options in :mod:`._common`. A bad argument or input file ends with a one-line message on
+stderr and exit status 2, never a traceback. The CLI (not the library) switches JAX to
+float64. ``python -m jaxwheel.cli`` runs it too.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 
 from ._common import UsageError as UsageError
 
-#: Sub-command name → its module in this package, in the order ``--help`` lists them.
-#: A module is imported when its sub-command is registered: a run registers only its
-#: own (``paper`` then imports neither ``jaxwheel.optimize`` nor optax).
-COMMAND_MODULES = {
-    "paper": "paper",
-    "optimize-pressure": "optimize_pressure",
-    "fit": "fit",
-    "predict": "predict",
+
+def _paper():
+    from . import paper
+
+    return paper
+
+
+def _sweep():
+    from . import sweep
+
+    return sweep
+
+
+def _optimize_pressure():
+    from . import optimize_pressure
+
+    return optimize_pressure
+
+
+def _design():
+    from . import design
+
+    return design
+
+
+def _fit():
+    from . import fit
+
+    return fit
+
+
+def _predict():
+    from . import predict
+
+    return predict
+
+
+#: Sub-command name → the function that imports its module, in the order ``--help``
+#: lists them. A module is imported when its sub-command is registered: a run registers
+#: only its own (``paper`` then imports neither ``jaxwheel.optimize`` nor optax).
+COMMAND_LOADERS = {
+    "paper": _paper,
+    "sweep": _sweep,
+    "optimize-pressure": _optimize_pressure,
+    "design": _design,
+    "fit": _fit,
+    "predict": _predict,
 }
-
-
-def _module(command: str):
-    return importlib.import_module(f".{COMMAND_MODULES[command]}", __name__)
 
 
 def __getattr__(name: str):
     # COMMANDS, the sub-command modules in --help order, imported on first use.
     if name == "COMMANDS":
-        return tuple(_module(c) for c in COMMAND_MODULES)
+        return tuple(load() for load in COMMAND_LOADERS.values())
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -53,8 +92,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         "(SI units: m, N, Pa, N·m; angles in degrees on the command line).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for command in COMMAND_MODULES if only is None else (only,):
-        _module(command).register(sub)
+    for command in COMMAND_LOADERS if only is None else (only,):
+        COMMAND_LOADERS[command]().register(sub)
     return parser
 
 
@@ -73,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     # A run of a sub-command parses with that one registered; anything else (--help, no
     # command, a wrong name) with all of them, so the usage lists every choice.
-    parser = build_parser(argv[0] if argv and argv[0] in COMMAND_MODULES else None)
+    parser = build_parser(argv[0] if argv and argv[0] in COMMAND_LOADERS else None)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

@@ -1,70 +1,79 @@
-"""``jaxwheel optimize-pressure``: the wheel pressure that maximises tractive efficiency.
+"""``jaxwheel optimize-pressure``: the wheel pressure that maximises tractive efficiency
+(or minimises the energy per metre).
 
-Builds the case (the seed paper's soil and wheel, a load under a gravity), runs
+Builds the case from the shared case options (:mod:`._case`, :mod:`._load`), runs
 :func:`optimize.optimal_pressure` with a progress line on stderr, prints a final table,
-and optionally writes the ``jaxwheel-optimum/1`` JSON and a plot of the objective over
-P_w across the bounds (:func:`jaxwheel.apps.pressure_summary.plot_objective`).
+and optionally writes the ``jaxwheel-optimum/2`` JSON (:mod:`._search`) and a plot of
+the objective over P_w across the bounds
+(:func:`jaxwheel.apps.pressure_summary.plot_objective`).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-import jaxwheel as jw
+from ._case import (
+    add_readings,
+    add_soil,
+    add_wheel,
+    describe_wheel,
+    options_from_args,
+    readings_name,
+    soil_from_args,
+    wheels_from_args,
+)
+from ._common import UsageError
+from ._load import add_load, load_from_args
+from ._search import (
+    OBJECTIVES_HELP,
+    ProgressLine,
+    add_objective,
+    case_record,
+    limits_from_args,
+    objective_from_args,
+    optimum_wheel,
+    quantity_text,
+    rover_at,
+    rover_lines,
+    write_record,
+)
 
-from ._common import UsageError, add_gravity, add_torque
-
-DESCRIPTION = """\
+DESCRIPTION = f"""\
 Find the wheel pressure P_w [Pa] in --bounds that maximises the tractive efficiency eta
-(eq 18) of the seed paper's wheel (D = 0.20 m, b = 0.10 m, h = 0.05 m, k_e = 7) on a
-soil (Table 2's by default) under W = MASS x g [N], by a coarse scan, bisection to the
+(eq 18), or minimises the energy per metre, of a wheel (the seed paper's D = 0.20 m,
+b = 0.10 m, h = 0.05 m, k_e = 7 unless the wheel options say otherwise) on a soil
+(Table 2's by default) under a load or a rover, by a coarse scan, bisection to the
 constraint boundaries and a projected gradient loop (optax) on log P_w with exact
-implicit gradients. Objectives (choose one; default --slip 0.2):
+implicit gradients.
 
-  --slip S            eta at slip S (0 <= S <= 1)
-  --slip-band S0 S1   mean eta over slips S0..S1 (Gauss-Legendre, 8 nodes)
-  --drawbar N         eta at the slip where the drawbar pull DP equals N [N]
+{OBJECTIVES_HELP}
 
-Constraints: static equilibrium exists (W <= max load), no bottoming out (delta_t <= h),
-eta <= 1 (power balance; torque 'paper' breaks it for strongly deflected wheels), the
-drawbar pull is reachable. The table names those active at the optimum. Exit status:
-0 with an optimum, 1 when no design in the bounds is admissible, 2 on bad input."""
+Exit status: 0 with an optimum, 1 when no design in the bounds is admissible, 2 on bad
+input."""
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "optimize-pressure",
-        help="find the wheel pressure P_w that maximises tractive efficiency (gradient search)",
+        help="find the wheel pressure P_w of best tractive efficiency or least energy (gradient search)",
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
-        "--preset", choices=("paper",), default="paper", help="wheel and load case (default: paper)"
+        "--preset",
+        choices=("paper",),
+        default="paper",
+        help="the seed paper's wheel, soil and 5 kg load where no option says otherwise",
     )
-    p.add_argument(
-        "--soil",
-        choices=sorted(jw.SOILS),
-        default=None,
-        help="soil from the library (default: the preset's, Table 2)",
-    )
-    add_gravity(p)
-    p.add_argument("--mass", type=float, default=5.0, metavar="KG", help="mass per wheel [kg] (default: 5.0)")
-    obj = p.add_mutually_exclusive_group()
-    obj.add_argument("--slip", type=float, metavar="S", help="objective: eta at slip S, 0 <= S <= 1")
-    obj.add_argument(
-        "--slip-band", type=float, nargs=2, metavar=("S0", "S1"), help="objective: mean eta over slips S0..S1"
-    )
-    obj.add_argument(
-        "--drawbar", type=float, metavar="N", help="objective: eta where the drawbar pull is N [N]"
-    )
-    add_torque(p)
+    add_wheel(p, pressure=False)
+    add_soil(p)
+    add_load(p)
+    add_readings(p)
+    add_objective(p)
     p.add_argument(
         "--bounds",
         type=float,
@@ -78,7 +87,7 @@ def register(subparsers) -> None:
         "--starts", type=int, default=2, metavar="K", help="starts of the gradient loop (default: 2)"
     )
     p.add_argument(
-        "--json", metavar="PATH", default=None, help="write the result (schema jaxwheel-optimum/1)"
+        "--json", metavar="PATH", default=None, help="write the result (schema jaxwheel-optimum/2)"
     )
     p.add_argument(
         "--plot", metavar="PATH", default=None, help="plot the objective over P_w (PNG/PDF/SVG by suffix)"
@@ -94,72 +103,17 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _objective(args):
-    from jaxwheel import optimize as opt
-
-    if args.slip_band is not None:
-        return opt.MeanEtaOverBand(*args.slip_band)
-    if args.drawbar is not None:
-        return opt.EtaAtDrawbar(args.drawbar)
-    return opt.EtaAtSlip(0.2 if args.slip is None else args.slip)
-
-
-class _ProgressLine:
-    """One progress line on stderr, rewritten in place on a terminal; elsewhere one
-    line per finished stage."""
-
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self.tty = sys.stderr.isatty()
-        self.t0 = time.perf_counter()
-        self.stage = None
-        self.last = ""
-
-    def __call__(self, stage: str, done: int, total: int, best: float | None) -> None:
-        if not self.enabled:
-            return
-        best_s = f"  best {best:.6f}" if best is not None else ""
-        line = f"optimize-pressure: {stage} {done}/{total}{best_s}  ({time.perf_counter() - self.t0:.1f} s)"
-        if self.tty:
-            sys.stderr.write("\r" + line.ljust(len(self.last)))
-        elif self.stage not in (None, stage):
-            sys.stderr.write(self.last + "\n")
-        self.stage, self.last = stage, line
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled and self.last:
-            sys.stderr.write("\n" if self.tty else self.last + "\n")
-
-
-def _case(args) -> tuple:
-    """Soil, wheel, load, objective, options and the case record from the arguments."""
-    if args.mass <= 0 or not math.isfinite(args.mass):
-        raise UsageError(f"--mass = {args.mass!r} kg must be a positive finite number")
+def _case(args):
+    """Soil, wheel, load and options of the arguments (checked before anything runs)."""
     if args.plot_points < 8:
         raise UsageError(f"--plot-points = {args.plot_points!r} must be at least 8")
-    g = jw.gravity_value(args.gravity)
-    soil = jw.paper_soil() if args.soil is None else jw.soil_preset(args.soil)
-    wheel = jw.paper_wheel(5000.0)  # P_w is the search variable
-    load = jw.Load(W=args.mass * g)
-    case = {
-        "preset": args.preset,
-        "soil": args.soil or "paper (Table 2)",
-        "gravity_m_s2": g,
-        "mass_kg": args.mass,
-        "W_N": args.mass * g,
-        "wheel": {"D_m": 0.20, "b_m": 0.10, "h_m": 0.05, "k_e": 7.0},
-    }
-    return soil, wheel, load, _objective(args), jw.ModelOptions(torque=args.torque), case
-
-
-def _write_json(path: Path, res, case: dict, elapsed: float) -> None:
-    record = res.to_json()
-    record["case"] = case
-    record["seconds"] = elapsed
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n")
-    print(f"wrote {path}")
+    if args.rigid:
+        raise UsageError("--rigid: a rigid wheel has no pressure P_w to optimise")
+    sc = soil_from_args(args)
+    options = options_from_args(args, sc.file_options)
+    lc = load_from_args(args)
+    (wheel,) = wheels_from_args(args, need_pressure=False)  # P_w is the search variable
+    return sc, wheel, lc, options
 
 
 def run(args) -> int:
@@ -167,14 +121,16 @@ def run(args) -> int:
 
     from ._runtime.program_store import cached_call
 
-    soil, wheel, load, objective, options, case = _case(args)
-    progress = _ProgressLine(not args.quiet)
+    sc, wheel, lc, options = _case(args)
+    objective = objective_from_args(args, lc)
+    limits = limits_from_args(args)
+    progress = ProgressLine("optimize-pressure", not args.quiet)
     t0 = time.perf_counter()
     try:
         res = opt.optimal_pressure(
-            soil,
+            sc.soil,
             wheel,
-            load,
+            lc.load,
             objective,
             tuple(args.bounds),
             options=options,
@@ -182,30 +138,34 @@ def run(args) -> int:
             n_starts=args.starts,
             callback=progress,
             runner=cached_call,
+            **limits,
         )
     finally:
         progress.close()
     elapsed = time.perf_counter() - t0
-    # The static state at the optimum comes with the result (the search evaluated it
-    # there): no static solve of its own, which would be traced and compiled again.
-    _print_table(res, case, res.static if res.valid else None, elapsed, grid_cost=400 * objective.cost)
+    best = optimum_wheel(wheel, res)
+    max_slip = 0.6 if args.max_slip is None else args.max_slip
+    rover = rover_at(sc, best, lc, options, max_slip, cached_call) if res.valid else None
+    case = case_record(sc, lc, options)
+    _print_table(res, sc, lc, best, rover, elapsed, grid_cost=400 * objective.cost)
     if args.json:
-        _write_json(Path(args.json), res, case, elapsed)
+        write_record(args.json, res, best, case, {"rover": rover, "seconds": elapsed})
     if args.plot:
         from jaxwheel.apps.pressure_summary import plot_objective
 
         pressures = np.geomspace(args.bounds[0], args.bounds[1], args.plot_points)
         curve = opt.objective_curve(
-            soil,
+            sc.soil,
             wheel,
-            load,
+            lc.load,
             objective,
             pressures,
             options=options,
-            lanes=2 * args.starts,
+            lanes=args.starts,
             runner=cached_call,
+            **limits,
         )
-        plot_objective(Path(args.plot), curve, res, case)
+        plot_objective(args.plot, curve, res, {"W_N": lc.W, "wheel": describe_wheel(wheel)})
         print(f"wrote {args.plot}")
     return 0 if res.valid else 1
 
@@ -214,42 +174,61 @@ def _fmt(x, spec=".6g", unit=""):
     return "-" if x is None else f"{x:{spec}}{unit}"
 
 
-def _print_table(res, case, static, elapsed, grid_cost) -> None:
+def _print_table(res, sc, lc, wheel, rover, elapsed, grid_cost) -> None:
+    soil = sc.record.get("name") or sc.record.get("file")
+    readings = readings_name(res.torque, res.braking)
     print(
-        f"case: {case['preset']} wheel, soil {case['soil']}, W = {case['W_N']:.4g} N "
-        f"({case['mass_kg']:g} kg x {case['gravity_m_s2']:g} m/s^2), torque = {res.torque}"
+        f"case: wheel {describe_wheel(wheel)}; soil {soil}; {lc.describe()}; readings {readings} "
+        f"(torque {res.torque}, braking {res.braking})"
     )
     lo, hi = res.bounds["P_w"]
     print(f"objective: {res.objective_description}; P_w in [{lo:g}, {hi:g}] Pa")
+    grad = None if res.gradient is None else res.gradient["P_w"]
+    unit = " J/m/Pa" if res.quantity == "energy_J_per_m" else " 1/Pa"
     rows = [
         ("valid", "yes" if res.valid else "NO"),
         ("P_w*", _fmt(res.P_w_opt, ".6g", " Pa")),
-        (res.objective_name, _fmt(res.objective, ".6f")),
-        ("d objective / d P_w", _fmt(None if res.gradient is None else res.gradient["P_w"], ".3e", " 1/Pa")),
+        (res.quantity, quantity_text(res)),
+    ]
+    if res.quantity != "eta":
+        rows.append(("eta", _fmt(res.eta, ".6f")))
+    rows += [
+        (f"d {res.quantity} / d P_w", _fmt(grad, ".3e", unit)),
         ("operating slip", _fmt(res.operating_slip, ".4f")),
         ("active constraints", ", ".join(res.active_constraints) or ("none" if res.valid else "-")),
         ("iterations", str(res.iterations)),
         ("model evaluations", f"{res.evaluations} (a 400-point grid: {grid_cost})"),
         ("time", f"{elapsed:.1f} s (with compilation)"),
     ]
-    if static is not None:
+    if res.static is not None:
         rows += [
-            ("static deflection", f"delta_t = {static['delta_t'] * 1e3:.2f} mm (h = 50 mm)"),
-            ("deflection angle", f"theta_t = {math.degrees(static['theta_t']):.2f} deg"
-             + (" (rigid)" if static["rigid"] else "")),
-        ]  # fmt: skip
+            (
+                "static deflection",
+                f"delta_t = {res.static['delta_t'] * 1e3:.2f} mm (h = {float(wheel.h) * 1e3:g} mm)",
+            ),
+            (
+                "deflection angle",
+                f"theta_t = {math.degrees(res.static['theta_t']):.2f} deg"
+                + (" (rigid)" if res.static["rigid"] else ""),
+            ),
+        ]
     if res.margins:
         rows.append(("margins", ", ".join(f"{k} {v:.3g}" for k, v in res.margins.items())))
+    if rover is not None:
+        rows += [(f"rover: {k}", v) for k, v in rover_lines(rover)]
     width = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"  {k.ljust(width)}  {v}")
     if res.valid and len(res.starts) and res.history:
         # Each start's end point, so that a reader sees the multi-start outcome.
         ends = res.history["x"][-1, :, 0]
-        vals = res.history["objective"][-1]
+        vals = res.history[res.quantity][-1]
         for k, (s, e, v) in enumerate(zip(res.starts[:, 0], ends, vals, strict=True)):
-            print(f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, objective {v:.6f}" if np.isfinite(v)
-                  else f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, no objective")  # fmt: skip
+            print(
+                f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, {res.quantity} {quantity_text(res, v)}"
+                if np.isfinite(v)
+                else f"  start {k + 1}: P_w {s:.6g} -> {e:.6g} Pa, no value"
+            )
     print(res.message)
     note = _power_balance_note(res)
     if note:
