@@ -59,5 +59,6 @@ from ._search1d import optimal_pressure as optimal_pressure
 from ._step import default_optimizer as default_optimizer
 from ._step import sign_step as sign_step
 from ._synthetic import synthetic_data as synthetic_data
+from ._wheel_groups import split_by_wheel as split_by_wheel
 from ._wheel_json import wheel_from_json as wheel_from_json
 from ._wheel_json import wheel_to_json as wheel_to_json

@@ -16,6 +16,9 @@ drawbar pull, driving torque and sinkage. One row per steady-state run:
 - 3-D columns: ``slip_angle_deg`` (slip angle β [deg] ∈ [−90, 90], default 0; stored
   in radians) and ``lateral_N`` (the soil's lateral force on the wheel [N], positive for
   positive β, with ``sigma_lateral_N``).
+- wheel columns, for data of several wheels: ``D_m`` [m], ``b_m`` [m], ``pressure_Pa``
+  [Pa] (> 0; an empty cell or a missing column: the caller's wheel), kept per row in
+  :attr:`WheelData.wheels` (:func:`optimize.split_by_wheel` groups the rows).
 - ``sigma_drawbar_N``, ``sigma_torque_Nm``, ``sigma_sinkage_m`` (or ``sigma_sinkage_mm``):
   optional standard deviations of the measurements, > 0. A quantity has σ on every
   measured row or on none (then the fit estimates it from its residuals).
@@ -59,7 +62,12 @@ _COLUMNS: dict[str, tuple[str, float]] = {
     "sigma_torque_Nm": ("sigma_torque_Nm", 1.0),
     "sigma_sinkage_m": ("sigma_sinkage_m", 1.0),
     "sigma_sinkage_mm": ("sigma_sinkage_m", 1e-3),
+    "D_m": ("D", 1.0),
+    "b_m": ("b", 1.0),
+    "pressure_Pa": ("P_w", 1.0),
 }
+#: Per-row wheel fields of the CSV (:data:`_COLUMNS` names D_m, b_m, pressure_Pa).
+WHEEL_COLUMNS: tuple[str, ...] = ("D", "b", "P_w")
 
 
 def _sigma_name(quantity: str) -> str:
@@ -81,6 +89,9 @@ class WheelData:
         sigma: measurement standard deviation per quantity that has one [SI]; a
             quantity absent here has unknown σ (estimated by the fit).
         source: where the data came from (a file name, or ``"<memory>"``).
+        slip_angle: β per row [rad]; None = 0 on every row.
+        wheels: per-row wheel fields (``D``, ``b`` [m], ``P_w`` [Pa]; NaN = the
+            caller's wheel) of data from several wheels; None = one wheel.
     """
 
     slip: np.ndarray
@@ -88,7 +99,8 @@ class WheelData:
     values: Mapping[str, np.ndarray]
     sigma: Mapping[str, np.ndarray]
     source: str = "<memory>"
-    slip_angle: np.ndarray | None = None  # β per row [rad]; None = 0 on every row
+    slip_angle: np.ndarray | None = None
+    wheels: Mapping[str, np.ndarray] | None = None
 
     @property
     def n_rows(self) -> int:
@@ -160,6 +172,7 @@ class WheelData:
             values={q: v[m] for q, v in self.values.items()},
             sigma={q: v[m] for q, v in self.sigma.items()},
             slip_angle=None if self.slip_angle is None else self.slip_angle[m],
+            wheels=None if self.wheels is None else {f: v[m] for f, v in self.wheels.items()},
         )
 
 
@@ -319,6 +332,8 @@ def _cell(path_s: str, i: int, header, name: str, cell: str, load_N: float | Non
             raise _err(path_s, i, col, "empty cell: every row needs a slip angle (0 for straight running)")
         if not -90.0 <= value <= 90.0:
             raise _err(path_s, i, col, f"slip angle = {value!r} deg is outside the valid range [-90, 90] deg")
+    elif canon in WHEEL_COLUMNS and not math.isnan(value) and value <= 0.0:
+        raise _err(path_s, i, col, f"{name} = {value!r} is outside the valid range (0, inf)")
     elif canon.startswith("sigma_") and not math.isnan(value) and value <= 0.0:
         raise _err(path_s, i, col, f"sigma = {value!r} is outside the valid range (0, inf)")
     return value
@@ -388,7 +403,7 @@ def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
     load = arrays.get("load_N", np.full(n, float(load_N) if load_N is not None else math.nan))
     if not any(np.any(np.isfinite(arrays[q])) for q in measured):
         raise _err(path_s, body[0][0], _col(header, seen[measured[0]]), "no measured value in any row")
-    return WheelData.from_arrays(
+    data = WheelData.from_arrays(
         arrays["slip"],
         load,
         **{q: arrays[q] for q in measured},
@@ -396,6 +411,8 @@ def read_csv(path: str | os.PathLike, load_N: float | None = None) -> WheelData:
         source=path_s,
         slip_angle=arrays.get("slip_angle"),
     )
+    wheels = {f: arrays[f] for f in WHEEL_COLUMNS if f in arrays}
+    return dataclasses.replace(data, wheels=wheels) if wheels else data
 
 
 def write_csv(data: WheelData, path: str | os.PathLike, *, comments: Sequence[str] = ()) -> None:

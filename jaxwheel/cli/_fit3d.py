@@ -8,7 +8,6 @@ The wheel, data and ``--set``/``--guess-soil`` options are the 2-D path's; the s
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import os
@@ -22,9 +21,10 @@ from jaxwheel import optimize as opt
 from ._common import UsageError
 
 
-def _case(args):
-    """Data, wheel, starting soil, fitted names and options of a 3-D fit."""
-    from .fit import _parse_set
+def _case(args, wheel, options):
+    """Data, wheel, starting soil, fitted names and options of a 3-D fit (``wheel`` and
+    ``options`` from the shared case options)."""
+    from ._case import parse_set
 
     params = tuple(opt.DEFAULT_PARAMS_3D if args.params is None else args.params)
     for name in params:
@@ -34,23 +34,16 @@ def _case(args):
         raise UsageError("--plot is not available with --model 3d (docs/scripts/cmu_3d_validation.py plots)")
     if args.steps < 1:
         raise UsageError(f"--steps = {args.steps!r} must be at least 1")
-    grousers = dict(grouser_height=args.grouser_height, grouser_count=args.grousers)
-    if (args.grousers > 0) != (args.grouser_height > 0):
+    if (wheel.grouser_count > 0) != (float(wheel.grouser_height) > 0):
         raise UsageError(
-            f"--grousers = {args.grousers} and --grouser-height = {args.grouser_height!r} m: "
+            f"--grousers = {wheel.grouser_count} and --grouser-height = {float(wheel.grouser_height)!r} m: "
             "give both (a count >= 1 and a height in (0, r)) or neither"
         )
-    if args.rigid:
-        wheel = jw.Wheel.rigid_wheel(D=args.D, b=args.b, **grousers)
-    else:
-        wheel = jw.Wheel(D=args.D, b=args.b, P_w=args.pressure, h=args.h, k_e=args.k_e, **grousers)
     data = opt.read_csv(args.data, load_N=args.load)
     soil = opt.start_soil_3d() if args.guess_soil is None else jw.soil_preset(args.guess_soil)
-    changes = _parse_set(args.set, tuple(opt.BOUNDS_3D))
+    changes = parse_set(args.set, tuple(opt.BOUNDS_3D))
     if changes:
         soil = soil.replace(**changes)
-    braking = "kinematic" if args.braking_model is None else args.braking_model
-    options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_3D, torque=args.torque, braking=braking)
     return data, wheel, soil, params, options
 
 
@@ -100,8 +93,8 @@ def _report(fit) -> str:
     return "\n".join(lines)
 
 
-def run_3d(args) -> int:
-    data, wheel, soil, params, options = _case(args)
+def run_3d(args, wheel, options) -> int:
+    data, wheel, soil, params, options = _case(args, wheel, options)
     print(f"jaxwheel fit: {data.n_rows} rows from {args.data} (3-D model, {args.steps} steps)", flush=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", opt.IdentifiabilityWarning)  # printed below from the result

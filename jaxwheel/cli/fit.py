@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import warnings
 
@@ -18,7 +17,17 @@ import numpy as np
 import jaxwheel as jw
 from jaxwheel import optimize as opt
 
-from ._common import UsageError, add_braking_model, add_torque
+from ._case import (
+    PAPER_WHEEL,
+    add_readings,
+    add_wheel,
+    options_from_args,
+    parse_set,
+    readings_name,
+    wheel_record,
+    wheels_from_args,
+)
+from ._common import UsageError
 from ._fit3d import run_3d
 
 _EPILOG = """\
@@ -29,7 +38,10 @@ The CSV needs a header: slip (required), load_N (or --load), any of drawbar_N,
 torque_Nm, sinkage_m (or sinkage_mm, in mm), optional sigma_drawbar_N, sigma_torque_Nm,
 sigma_sinkage_m. Empty cell = missing measurement. Test data whose s = -1 is a locked
 wheel are read correctly only with --braking-model kinematic.
-A rigid wheel of one width sees k_c and k_phi only as k_c/b + k_phi: fit one of them.
+Data of several wheels: per-row wheel columns D_m [m], b_m [m] and pressure_Pa [Pa]
+(an empty cell or a missing column: the wheel options). A rigid wheel of one width sees
+k_c and k_phi only as k_c/b + k_phi: fit one of them, or give runs of two widths.
+Readings: --readings consistent (torque tread, braking kinematic; the default) or paper.
 
 --model 3d fits the slip-angle model (optimize.fit_3d) to rows with slip_angle_deg
 [deg, -90..90] and lateral_N [N] too, with its recommended options (Ishigami lateral
@@ -39,25 +51,14 @@ shear, bulldozing, slip-sinkage, kinematic braking), from optimize.START_3D (or
 
 example:
   jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \\
-      --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29 --braking-model kinematic
+      --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29
   jaxwheel fit data/cmu_smooth_wheel_3d.csv --model 3d --D 0.116 --b 0.05 --rigid \
       --steps 150 --json fit3d.json
 """
 
 
 def _parse_set(items: list[str], names: tuple[str, ...] = opt.PARAM_NAMES) -> dict[str, float]:
-    out: dict[str, float] = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        name = name.strip()
-        if not sep or name not in names:
-            raise UsageError(f"--set {item!r}: expected NAME=VALUE with NAME one of {' '.join(names)}")
-        try:
-            v = float(value)
-        except ValueError:
-            raise UsageError(f"--set {item!r}: {value!r} is not a number") from None
-        out[name] = math.radians(v) if name == "phi" else v
-    return out
+    return parse_set(items, names)
 
 
 def register(subparsers) -> None:
@@ -78,26 +79,8 @@ def register(subparsers) -> None:
         help="'2d': the seed model at slip angle 0 (fit_soil); '3d': the slip-angle model (fit_3d) "
         "(default: 2d)",
     )
-    p.add_argument("--D", type=float, required=True, help="wheel diameter D [m]")
-    p.add_argument("--b", type=float, required=True, help="wheel width b [m]")
-    kind = p.add_mutually_exclusive_group(required=True)
-    kind.add_argument("--rigid", action="store_true", help="rigid wheel")
-    kind.add_argument("--pressure", type=float, metavar="PA", help="flexible wheel of pressure P_w [Pa]")
-    p.add_argument(
-        "--h", type=float, default=0.05, help="deformable section height h [m] (flexible; default 0.05)"
-    )
-    p.add_argument("--k-e", type=float, default=7.0, help="flexing parameter k_e [-] (flexible; default 7)")
+    add_wheel(p)
     p.add_argument("--load", type=float, metavar="N", help="load W [N] for rows without load_N")
-    p.add_argument(
-        "--grouser-height",
-        type=float,
-        default=0.0,
-        metavar="M",
-        help="grouser height h_g [m], 0 < h_g < r (--model 3d; r = D/2 is the rim under the grousers)",
-    )
-    p.add_argument(
-        "--grousers", type=int, default=0, metavar="N", help="number of grousers (--model 3d; default none)"
-    )
     p.add_argument(
         "--params",
         nargs="+",
@@ -120,8 +103,7 @@ def register(subparsers) -> None:
         metavar="NAME=VALUE",
         help="fix a parameter that is not fitted, or start a fitted one there (SI; phi in degrees)",
     )
-    add_braking_model(p, default=None, default_text="paper; --model 3d: kinematic")
-    add_torque(p)
+    add_readings(p)
     p.add_argument(
         "--starts", type=int, default=opt.FitOptions.n_starts, help="multi-start points (2d; default 6)"
     )
@@ -135,43 +117,61 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def fit_wheels(args, data) -> tuple[list, list]:
+    """The data set and wheel of each wheel of the rows (per-row wheel columns first,
+    then the wheel options; D and b have no default)."""
+    cols = data.wheels or {}
+    for field, flag in (("D", "--D"), ("b", "--b")):
+        given = getattr(args, field) is not None or getattr(args, "wheel", None)
+        if not given and (field not in cols or np.isnan(cols[field]).any()):
+            column = "D_m" if field == "D" else "b_m"
+            raise UsageError(f"the wheel needs {flag} M (or a {column} column with a value on every row)")
+    defaults = dict(PAPER_WHEEL)
+    for field in ("D", "b"):
+        if field in cols and not np.isnan(cols[field]).all():
+            defaults[field] = float(cols[field][~np.isnan(cols[field])][0])
+    per_row_pressure = "P_w" in cols and not np.isnan(cols["P_w"]).any()
+    (wheel,) = wheels_from_args(args, defaults, need_pressure=not per_row_pressure)
+    return opt.split_by_wheel(data, wheel)
+
+
 def build_case(args):
-    """Data, wheel, starting soil and options from parsed arguments (ValueError on bad input)."""
+    """Data sets, wheels, starting soil and options from parsed arguments (ValueError on
+    bad input)."""
     args.params = list(opt.DEFAULT_PARAMS) if args.params is None else args.params
     args.guess_soil = "paper" if args.guess_soil is None else args.guess_soil
-    args.braking_model = "paper" if args.braking_model is None else args.braking_model
     for name in args.params:
         if name not in opt.PARAM_NAMES:
             raise UsageError(f"--params: unknown parameter {name!r}; valid: {' '.join(opt.PARAM_NAMES)}")
-    if args.rigid:
-        wheel = jw.Wheel.rigid_wheel(D=args.D, b=args.b)
-    else:
-        wheel = jw.Wheel(D=args.D, b=args.b, P_w=args.pressure, h=args.h, k_e=args.k_e)
     data = opt.read_csv(args.data, load_N=args.load)
+    datas, wheels = fit_wheels(args, data)
     soil = jw.soil_preset(args.guess_soil)
     changes = _parse_set(args.set)
     if changes:
         soil = soil.replace(**changes)  # validated by Soil
     options = opt.FitOptions(n_starts=args.starts, seed=args.seed)
-    model_options = jw.ModelOptions(torque=args.torque, braking=args.braking_model)
-    return data, wheel, soil, options, model_options
+    return datas, wheels, soil, options, options_from_args(args)
 
 
 def run(args) -> int:
     from jaxwheel.apps.fit_summary import plot_fits, report
 
     if args.model == "3d":
-        return run_3d(args)
+        (wheel,) = wheels_from_args(args, None)
+        return run_3d(args, wheel, options_from_args(args, base=opt.RECOMMENDED_OPTIONS_3D))
     if args.grousers or args.grouser_height:
         raise UsageError("--grousers and --grouser-height need --model 3d (the 2-D fit has no grousers)")
-    data, wheel, soil, options, model_options = build_case(args)
+    datas, wheels, soil, options, model_options = build_case(args)
     say = (lambda _m: None) if args.quiet else (lambda m: print(f"  {m}", flush=True))
-    print(f"jaxwheel fit: {data.n_rows} rows from {args.data}", flush=True)
+    n_rows = sum(d.n_rows for d in datas)
+    where = f" of {len(wheels)} wheels" if len(wheels) > 1 else ""
+    print(f"jaxwheel fit: {n_rows} rows{where} from {args.data}; readings "
+          f"{readings_name(model_options.torque, model_options.braking)}", flush=True)  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # printed below from the result
         fit = opt.fit_soil(
-            data,
-            wheel,
+            datas if len(datas) > 1 else datas[0],
+            wheels if len(wheels) > 1 else wheels[0],
             soil,
             params=tuple(args.params),
             options=options,
@@ -180,21 +180,13 @@ def run(args) -> int:
         )
     print(report(fit))
     if args.json:
+        record = {**fit.to_json(), "data": os.fspath(args.data), "wheel": wheel_record(wheels[0])}
+        if len(wheels) > 1:
+            record["wheels"] = [wheel_record(w) for w in wheels]
         with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(
-                {**fit.to_json(), "data": os.fspath(args.data), "wheel": _wheel_json(wheel)}, fh, indent=2
-            )
+            json.dump(record, fh, indent=2)
         print(f"wrote {args.json}")
     if args.plot:
-        plot_fits([fit], wheel, args.plot, title=os.path.basename(args.data))
+        plot_fits([fit], wheels[0], args.plot, title=os.path.basename(args.data))
         print(f"wrote {args.plot}")
     return 0 if fit.converged else 1
-
-
-def _wheel_json(wheel) -> dict:
-    out = {"D": float(np.asarray(wheel.D)), "b": float(np.asarray(wheel.b)), "rigid": bool(wheel.rigid)}
-    if not wheel.rigid:
-        out.update(
-            P_w=float(np.asarray(wheel.P_w)), h=float(np.asarray(wheel.h)), k_e=float(np.asarray(wheel.k_e))
-        )
-    return out
