@@ -31,6 +31,12 @@ is ill-conditioned: JᵀWJ's scaled eigenvalues span 1.9e-5 … 6.3, k_phi and n
 +0.9992), and ``message`` (which tolerance stopped the solver) is not compared.
 A deliberate change of the model's numbers regenerates these files in its own commit, saying why.
 
+The ``optimize-pressure`` and ``fit`` files were regenerated when the commands' readings
+default became ``consistent`` (torque ``tread``, braking ``kinematic``) and the optimum's
+record became ``jaxwheel-optimum/2`` (η named ``eta``, the whole wheel record, the case,
+the rover figures): the commands above, run by that commit's code. They guard against
+regressions from then on; the ``paper`` files are still commit 5d45d48's.
+
 One count was changed by hand since, the optimiser's ``evaluations`` (284 and 6000, from
 188 and 3120): from session 7 (issue 11) the scan and the boundary bisection run the
 ascent's value-and-gradient program, so their lanes count as two evaluations each, and
