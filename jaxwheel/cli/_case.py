@@ -280,11 +280,16 @@ def add_readings(parser, *, default: str = "consistent") -> None:
 
 
 def readings_name(torque: str, braking: str) -> str:
-    """'consistent', 'paper' or 'torque X, braking Y'."""
+    """'consistent', 'paper' or 'custom' (a mix of the two)."""
     for name, pair in READINGS.items():
         if pair == (torque, braking):
             return name
-    return f"torque {torque}, braking {braking}"
+    return "custom"
+
+
+def readings_text(torque: str, braking: str) -> str:
+    """The readings in words, e.g. 'consistent (torque tread, braking kinematic)'."""
+    return f"{readings_name(torque, braking)} (torque {torque}, braking {braking})"
 
 
 def options_from_args(

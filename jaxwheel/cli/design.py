@@ -23,7 +23,7 @@ from ._case import (
     add_wheel,
     describe_wheel,
     options_from_args,
-    readings_name,
+    readings_text,
     soil_from_args,
     wheels_from_args,
 )
@@ -236,10 +236,7 @@ def run(args) -> int:
 
 def _print(res, sc, lc, wheel, centre, rover, elapsed) -> None:
     soil = sc.record.get("name") or sc.record.get("file")
-    print(
-        f"case: soil {soil}; {lc.describe()}; readings {readings_name(res.torque, res.braking)} "
-        f"(torque {res.torque}, braking {res.braking})"
-    )
+    print(f"case: soil {soil}; {lc.describe()}; readings {readings_text(res.torque, res.braking)}")
     box = ", ".join(f"{f} in [{lo:g}, {hi:g}] {UNITS[f]}" for f, (lo, hi) in res.bounds.items())
     print(f"objective: {res.objective_description}; {box}")
     rows = [("valid", "yes" if res.valid else "NO")]

@@ -23,7 +23,7 @@ from ._case import (
     add_wheel,
     options_from_args,
     parse_set,
-    readings_name,
+    readings_text,
     wheel_record,
     wheels_from_args,
 )
@@ -166,7 +166,7 @@ def run(args) -> int:
     n_rows = sum(d.n_rows for d in datas)
     where = f" of {len(wheels)} wheels" if len(wheels) > 1 else ""
     print(f"jaxwheel fit: {n_rows} rows{where} from {args.data}; readings "
-          f"{readings_name(model_options.torque, model_options.braking)}", flush=True)  # fmt: skip
+          f"{readings_text(model_options.torque, model_options.braking)}", flush=True)  # fmt: skip
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # printed below from the result
         fit = opt.fit_soil(

@@ -22,7 +22,7 @@ from ._case import (
     add_wheel,
     describe_wheel,
     options_from_args,
-    readings_name,
+    readings_text,
     soil_from_args,
     wheels_from_args,
 )
@@ -176,11 +176,8 @@ def _fmt(x, spec=".6g", unit=""):
 
 def _print_table(res, sc, lc, wheel, rover, elapsed, grid_cost) -> None:
     soil = sc.record.get("name") or sc.record.get("file")
-    readings = readings_name(res.torque, res.braking)
-    print(
-        f"case: wheel {describe_wheel(wheel)}; soil {soil}; {lc.describe()}; readings {readings} "
-        f"(torque {res.torque}, braking {res.braking})"
-    )
+    readings = readings_text(res.torque, res.braking)
+    print(f"case: wheel {describe_wheel(wheel)}; soil {soil}; {lc.describe()}; readings {readings}")
     lo, hi = res.bounds["P_w"]
     print(f"objective: {res.objective_description}; P_w in [{lo:g}, {hi:g}] Pa")
     grad = None if res.gradient is None else res.gradient["P_w"]
