@@ -62,13 +62,15 @@ def test_sweep_numbers_equal_the_python_api(swept):
         assert res["valid"] == np.asarray(out.valid)[i, 0].tolist()
         for key, ref in (("operating_slip", op["slip"][i]), ("energy_J_per_m", op["energy_J_per_m"][i]),
                          ("steepest_slope_deg", theta[i])):  # fmt: skip
-            assert res["rover"][key] == pytest.approx(float(ref), rel=1e-12)
+            ref = float(ref)
+            assert res["rover"][key] == (None if np.isnan(ref) else pytest.approx(ref, rel=1e-12))
     # braking points: eta is not applicable there, and says so
     assert record["results"][1]["eta"][0] is None and "braking" in record["results"][1]["reasons"][0]
 
 
 def test_sweep_csv_table_and_plot(swept, capsys):
-    rows = list(csv.DictReader((swept / "s.csv").open()))
+    with (swept / "s.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
     assert len(rows) == len(PRESSURES) * len(SLIPS)
     assert {r["pressure_Pa"] for r in rows} == {repr(p) for p in PRESSURES}
     assert (swept / "s.png").stat().st_size > 10_000

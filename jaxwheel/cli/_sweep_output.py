@@ -79,7 +79,8 @@ def _point(res: dict, a: int | None, j: int):
 
 
 def _f(x, spec: str) -> str:
-    return "-" if x is None else format(x, spec)
+    width = int(spec.split(".")[0] or 0)
+    return "-".rjust(width) if x is None else format(x, spec)
 
 
 def _rover_line(r: dict) -> str:
