@@ -24,7 +24,6 @@ from ._evaluation import (
     Batcher,
     Progress,
     check_bounds,
-    check_limits,
     index,
     prepare,
 )
@@ -41,6 +40,12 @@ def _box(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, fl
     if unknown:
         raise ValueError(f"optimal_design: bounds name unknown fields {unknown}; valid: {FIELDS}")
     return {f: check_bounds(f, *bounds[f]) for f in FIELDS if f in bounds}
+
+
+def _check_sizes(**sizes: int) -> None:
+    for name, v in sizes.items():
+        if not isinstance(v, int) or not 1 <= v <= 100000:
+            raise ValueError(f"optimal_design: {name} = {v!r} is outside the valid range [1, 100000]")
 
 
 def _active(fields, u_best, lo, hi, ev_best, tol: float, active_tol: float) -> list[str]:
@@ -90,42 +95,36 @@ def optimal_design(
 ) -> OptimumResult:
     """Optimise ``objective`` (η up, energy down) jointly over wheel fields within a box.
 
-    Fields (any of ``P_w``, ``D``, ``b``, ``h``; SI units) are optimised as logarithms,
+    Fields (any of ``P_w``, ``D``, ``b``, ``h``; SI) are optimised as logarithms,
     projected onto the box ``bounds``. Starts: the best admissible of ``n_samples``
-    log-uniform random designs (``numpy.random.default_rng(seed)``). Constraints: the
-    quadratic exterior penalty ``penalty_weight`` × Σ min(0, m_i)² on the margins of
-    :mod:`optimize._constraints`; only admissible iterates are candidates, so the
-    answer is admissible, but on a curved constraint it lies within about one final
-    step (≈ ``tol`` in log units) inside it. A constraint is named active when its
-    margin is below ``active_tol``; a bound when the optimum sits on it.
+    log-uniform designs (``numpy.random.default_rng(seed)``). Constraints: the quadratic
+    exterior penalty ``penalty_weight`` × Σ min(0, m_i)² on the margins of
+    :mod:`optimize._constraints`; only admissible iterates are candidates (on a curved
+    constraint the answer lies about one step, ≈ ``tol`` in log, inside it). Active:
+    a constraint whose margin is below ``active_tol``, a bound the optimum sits on.
 
     Args:
         soil, wheel, load: the case; fields of ``wheel`` not in ``bounds`` stay fixed.
         objective: one of :mod:`optimize._objectives`.
         bounds: field -> (lower, upper), 0 < lower < upper.
         options, torque: model options (``torque`` overrides).
-        max_sinkage, max_slip: limits on the dynamic sinkage [m] and the slip [-] at
-            the slips the objective uses (constraints ``sinkage_within_limit``,
-            ``slip_within_limit``; inf: none).
+        max_sinkage, max_slip: limits on the sinkage [m] and slip [-] at the slips used
+            (constraints ``sinkage_within_limit``, ``slip_within_limit``; inf: none).
         n_samples, n_starts, seed: the random start stage.
         penalty_weight: ρ of the exterior penalty (η is O(1), margins dimensionless).
         max_iter, tol: the optax loop (stop when every start moves < ``tol`` in log).
         active_tol: margin below which a constraint counts as active.
-        optimizer: the optax transformation of the ascent, on v = (u − start)/(box/8)
-            per field; default :func:`optimize._step.default_optimizer`.
-        callback: progress callback, as in :func:`optimize.optimal_pressure`.
-        runner: how the search's compiled programs are run (:data:`jaxwheel.Runner`;
-            default :func:`jaxwheel.direct_call`).
+        optimizer: the optax transformation on v = (u − start)/(box/8) per field
+            (default :func:`optimize._step.default_optimizer`).
+        callback, runner: as in :func:`optimize.optimal_pressure`.
     """
     box = _box(bounds)
     fields = tuple(box)
-    for name, v, low in (("n_samples", n_samples, 1), ("n_starts", n_starts, 1)):
-        if not isinstance(v, int) or not low <= v <= 100000:
-            raise ValueError(f"optimal_design: {name} = {v!r} is outside the valid range [{low}, 100000]")
-    limits = check_limits(max_sinkage, max_slip)
+    _check_sizes(n_samples=n_samples, n_starts=n_starts)
     soil, wheel, load, objective, options, dtype = prepare(
         soil, wheel, load, objective, options, torque, fields
     )
+    limits = (max_sinkage, max_slip)
     batch = Batcher(n_starts, objective, soil, wheel, load, fields, options, dtype, runner, limits)
     lo = np.log([box[f][0] for f in fields])
     hi = np.log([box[f][1] for f in fields])

@@ -154,7 +154,7 @@ class Batcher:
     ):
         self.lanes = lanes
         self.runner = runner
-        limits = tuple(np.asarray(x, dtype) for x in limits)
+        limits = tuple(np.asarray(x, dtype) for x in check_limits(*limits))
         self.args = (objective, soil, wheel, load, limits)
         self.fields = fields
         self.index = [FIELDS.index(f) for f in fields]

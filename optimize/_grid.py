@@ -14,7 +14,7 @@ import numpy as np
 from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
 from ._constraints import satisfied
-from ._evaluation import DEFAULT_OPTIONS, FIELDS, Batcher, check_limits, prepare
+from ._evaluation import DEFAULT_OPTIONS, FIELDS, Batcher, prepare
 from ._objectives import Objective
 
 
@@ -58,7 +58,7 @@ def objective_grid(
         raise ValueError("objective_grid: points must be non-empty 1-D vectors of one length")
     if not all(np.all(np.isfinite(c) & (c > 0)) for c in cols):
         raise ValueError("objective_grid: every point must be a positive finite value (SI)")
-    limits = check_limits(max_sinkage, max_slip)
+    limits = (max_sinkage, max_slip)
     soil, wheel, load, objective, options, dtype = prepare(
         soil, wheel, load, objective, options, torque, fields
     )

@@ -55,7 +55,7 @@ from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
 from ._ascent import ascent
 from ._constraints import CONSTRAINTS, violated
-from ._evaluation import DEFAULT_OPTIONS, Batcher, Progress, check_bounds, check_limits, index, prepare
+from ._evaluation import DEFAULT_OPTIONS, Batcher, Progress, check_bounds, index, prepare
 from ._grid import objective_grid
 from ._objectives import Objective
 from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum, scan_record
@@ -198,11 +198,8 @@ def optimal_pressure(
     callback: Progress | None = None,
     runner: Runner = direct_call,
 ) -> OptimumResult:
-    """The wheel pressure P_w ∈ ``bounds`` [Pa] that maximises ``objective``.
-
-    See the module docstring for the method (coarse scan, pieces split at the rigid cut,
-    bisection to the constraint boundaries, projected multi-start optax ascent on
-    log P_w with exact implicit gradients).
+    """The wheel pressure P_w ∈ ``bounds`` [Pa] that optimises ``objective`` (method: the
+    module docstring; η is maximised, an energy minimised).
 
     Args:
         soil, wheel, load: the case (scalar fields, SI units); ``wheel.P_w`` is ignored.
@@ -237,10 +234,9 @@ def optimal_pressure(
     """
     p_lo, p_hi = check_bounds("P_w", *bounds)
     _check_counts(n_scan=(n_scan, 4), n_starts=(n_starts, 1), boundary_steps=(boundary_steps, 1))
-    limits = check_limits(max_sinkage, max_slip)
     soil, wheel, load, objective, options, dtype = prepare(soil, wheel, load, objective, options, torque)
-    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype, runner, limits)
-
+    batch = Batcher(n_starts, objective, soil, wheel, load, ("P_w",), options, dtype, runner,
+                    (max_sinkage, max_slip))  # fmt: skip
     u_scan = np.linspace(math.log(p_lo), math.log(p_hi), n_scan)
     ev_scan, scan = _scan(batch, objective, u_scan, callback)
     common = common_fields(objective, options, ("P_w",), {"P_w": (p_lo, p_hi)}, scan)

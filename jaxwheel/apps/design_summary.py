@@ -1,8 +1,8 @@
 """``jaxwheel design --plot``: the objective over two varied fields, the optimum marked.
 
-Filled contours of the objective's quantity (η or the energy per metre) over the first
-two fields of the box, log axes; the designs that violate a constraint are shaded grey
-(no contour there) and the optimum is a star. matplotlib is imported only here.
+The objective's quantity (η or the energy per metre) over the first two fields of the
+box, one cell per grid design on log axes; the designs that violate a constraint are
+shaded grey (no value there) and the optimum is a star. matplotlib is imported only here.
 """
 
 from __future__ import annotations
@@ -29,11 +29,13 @@ def plot_design(
     fig = Figure(figsize=(7.0, 5.2))
     ax = fig.subplots()
     shown = np.where(ok, q, np.nan)
+    cmap = "viridis" if res.quantity == "eta" else "viridis_r"
     if np.isfinite(shown).any():
-        cs = ax.contourf(x, y, shown, levels=16, cmap="viridis" if res.quantity == "eta" else "viridis_r")
+        cs = ax.pcolormesh(x, y, np.ma.masked_invalid(shown), shading="nearest", cmap=cmap)
         unit = "J/m" if res.quantity == "energy_J_per_m" else "-"
         fig.colorbar(cs, ax=ax, label=f"{res.quantity} [{unit}]")
-    ax.contourf(x, y, (~ok).astype(float), levels=[0.5, 1.5], colors=["0.6"], alpha=0.55)
+    grey = np.ma.masked_where(ok, np.ones_like(q))
+    ax.pcolormesh(x, y, grey, shading="nearest", cmap="Greys", vmin=0.0, vmax=2.5, alpha=0.6)
     handles = [Patch(color="0.6", alpha=0.55, label="infeasible (a constraint fails)")]
     if res.valid:
         (h,) = ax.plot(
@@ -51,7 +53,9 @@ def plot_design(
     ax.set_yscale("log")
     ax.set_xlabel(f"{fields[0]} [{UNITS[fields[0]]}]")
     ax.set_ylabel(f"{fields[1]} [{UNITS[fields[1]]}]")
-    ax.set_title(title, fontsize=8)
+    import textwrap
+
+    ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=8)
     ax.legend(handles=handles, fontsize=8, loc="best")
     fig.tight_layout()
     path = Path(path)

@@ -25,6 +25,7 @@ from ._case import (
     options_from_args,
     readings_text,
     soil_from_args,
+    wheel_record,
     wheels_from_args,
 )
 from ._common import UsageError
@@ -222,13 +223,13 @@ def run(args) -> int:
             runner=cached_call,
             **limits,
         )
+        fixed = ", ".join(
+            f"{k} = {v:g}"
+            for k, v in wheel_record(wheel).items()
+            if k not in box and k != "rigid" and not (wheel.rigid and k in ("P_w", "h", "k_e"))
+        )
         plot_design(
-            args.plot,
-            grid,
-            fields,
-            (args.plot_points, args.plot_points),
-            res,
-            f"{describe_wheel(wheel)}; {lc.describe()}",
+            args.plot, grid, fields, (args.plot_points, args.plot_points), res, f"{fixed}; {lc.describe()}"
         )
         print(f"wrote {args.plot}")
     return 0 if res.valid else 1
@@ -256,7 +257,9 @@ def _print(res, sc, lc, wheel, centre, rover, elapsed) -> None:
         ("active", ", ".join(res.active_constraints) or ("none" if res.valid else "-")),
     ]
     if res.gradient:
-        rows.append(("gradient", ", ".join(f"d{res.quantity}/d{f} {g:.3e}" for f, g in res.gradient.items())))
+        rows.append(
+            ("gradient", ", ".join(f"d {res.quantity} / d {f} {g:.3e}" for f, g in res.gradient.items()))
+        )
     at = ", ".join(f"{f} = {v:.6g}" for f, v in centre["design"].items())
     cv = centre[res.quantity]
     state = (
