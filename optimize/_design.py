@@ -112,8 +112,7 @@ def optimal_design(
             (constraints ``sinkage_within_limit``, ``slip_within_limit``; inf: none).
         n_samples, n_starts, seed: the random start stage.
         penalty_weight: ρ of the exterior penalty (η is O(1), margins dimensionless).
-        max_iter, tol: the optax loop (stop when every start moves < ``tol`` in log).
-        active_tol: margin below which a constraint counts as active.
+        max_iter, tol, active_tol: most steps, the stop (moves < tol in log), the margin of activity.
         optimizer: the optax transformation on v = (u − start)/(box/8) per field
             (default :func:`optimize._step.default_optimizer`).
         callback, runner: as in :func:`optimize.optimal_pressure`.
