@@ -49,18 +49,20 @@ def plot_sweep(path: str | Path, record: dict) -> None:
         ax.set_ylabel(label)
         ax.grid(True, color="0.9")
     handles, labels = axes[0].get_legend_handles_labels()
-    handles.append(
-        Line2D(
-            [],
-            [],
-            ls="none",
-            marker="o",
-            ms=10,
-            mfc="none",
-            mec=FLAG_COLOR,
-            label="circled: not valid (see the reasons)",
+    any_invalid = any(not all(np.ravel(r["valid"])) for r in record["results"])
+    if any_invalid:
+        handles.append(
+            Line2D(
+                [],
+                [],
+                ls="none",
+                marker="o",
+                ms=10,
+                mfc="none",
+                mec=FLAG_COLOR,
+                label="circled: not valid (see the reasons)",
+            )
         )
-    )
     axes[0].legend(handles=handles, fontsize=7, loc="best", framealpha=0.9)
     load = record["case"]["load"]
     title = f"W = {load['W_N']:.4g} N per wheel, readings {record['case']['readings']['name']}"
