@@ -1,7 +1,8 @@
 """docs/design.md runs as shown: each ``$ jaxwheel ...`` command of its console blocks,
 in order, in one folder (with the repository's data/), its printed output compared with
-the text block after it (words exactly, numbers to 1e-3 relative; the wall-clock
-``time`` line is not compared). A regression guard on the page, not a reference.
+the text block after it (words exactly, numbers to 1e-3 relative or 1e-6 absolute: a
+gradient at an interior optimum is zero up to cancellation, ~1e-9, and moves with the
+compiler's roundings; the wall-clock ``time`` line is not compared). A regression guard on the page, not a reference.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ def _same(shown: str, got: str) -> None:
     for a, b in zip(keep, have, strict=True):
         assert _NUMBER.sub("#", a).split() == _NUMBER.sub("#", b).split(), (a, b)
         for x, y in zip(_NUMBER.findall(a), _NUMBER.findall(b), strict=True):
-            assert math.isclose(float(x), float(y), rel_tol=RTOL, abs_tol=1e-12), (a, b)
+            assert math.isclose(float(x), float(y), rel_tol=RTOL, abs_tol=1e-6), (a, b)
 
 
 def test_the_design_guide_runs_as_shown(tmp_path, monkeypatch):
