@@ -100,3 +100,47 @@ def test_a_fitted_soil_file_reproduces_the_fit(capsys, tmp_path):
     for q, resid in res.items():
         rms = float(np.sqrt(np.mean(np.square(resid))))
         assert rms == pytest.approx(fit["rms"][q], rel=1e-9)
+
+
+def test_slip_angles_with_a_3d_soil_file(capsys, tmp_path):
+    """A fit record of the 3-D model as --soil: the sweep runs over slip angles, lists
+    indexed [slip_angle][slip], equal to jaxwheel.sweep with slip_angle to 1e-12."""
+    fit = json.loads((GOLDEN / "fit.json").read_text())
+    fit["model"] = "3d"
+    fit["model_options"].update(lateral="ishigami")
+    soil_file = tmp_path / "fit3d.json"
+    soil_file.write_text(json.dumps(fit))
+    out = tmp_path / "s3.json"
+    _run(
+        [
+            "sweep",
+            "--soil",
+            str(soil_file),
+            "--wheel",
+            str(soil_file),
+            "--load",
+            "20",
+            "--slip-angles",
+            "0",
+            "10",
+            "--slips",
+            "0.2",
+            "0.5",
+            "--no-rover-figures",
+            "--json",
+            str(out),
+        ],
+        capsys,
+    )
+    record = json.loads(out.read_text())
+    model = opt.read_fit(soil_file)
+    assert record["slip_angle_deg"] == [0.0, 10.0]
+    assert record["case"]["model_options"]["lateral"] == "ishigami"
+    res = record["results"][0]
+    for a, beta in enumerate((0.0, 10.0)):
+        ref = jw.sweep(
+            model.soil, model.wheel, jw.Load(20.0), [0.2, 0.5], model.options, slip_angle=np.radians(beta)
+        )
+        for name, field in (("drawbar_N", "DP"), ("lateral_N", "Fy"), ("sinkage_m", "z")):
+            np.testing.assert_allclose(res[name][a], np.asarray(getattr(ref, field)), rtol=1e-12, atol=1e-300)
+    assert res["lateral_N"][0][0] == pytest.approx(0.0, abs=1e-12) and abs(res["lateral_N"][1][0]) > 0.1

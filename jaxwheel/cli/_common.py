@@ -27,14 +27,14 @@ def add_gravity(parser: argparse.ArgumentParser, load: str = "") -> None:
     )
 
 
-def add_torque(parser: argparse.ArgumentParser) -> None:
-    """``--torque paper|tread``: the reading of eq 19."""
+def add_torque(parser: argparse.ArgumentParser, default: str | None = "paper") -> None:
+    """``--torque paper|tread``: the reading of eq 19 (``default`` None: from --readings)."""
     parser.add_argument(
         "--torque",
         choices=jw.TORQUE_OPTIONS,
-        default="paper",
+        default=default,
         help="eq 19 reading: 'paper' = as printed (flat-section shear lever r − δ_t; can give η > 1), "
-        "'tread' = lever r, consistent with eq 12 (default: paper)",
+        f"'tread' = lever r, consistent with eq 12 (default: {default or 'from --readings'})",
     )
 
 

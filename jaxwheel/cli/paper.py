@@ -49,9 +49,12 @@ def register(subparsers) -> None:
     )
     p.add_argument("--out", metavar="DIR", default="paper", help="output folder (created; default: paper/)")
     add_gravity(p, load="the load is W = 5.0 kg × g")
-    add_torque(p)
+    p.add_argument("--readings", choices=("paper", "consistent"), default="paper",
+                   help="'paper' = the paper as printed (the default here); 'consistent' = torque tread "
+                        "+ braking kinematic; --torque and --braking-model override a part")  # fmt: skip
+    add_torque(p, default=None)
     p.add_argument("--braking", action="store_true", help="also sweep braking slips s = −1.00 … −0.05")
-    add_braking_model(p)
+    add_braking_model(p, default=None, default_text="from --readings")
     p.add_argument(
         "--json", metavar="PATH", default=None, help="JSON output path (default: DIR/paper_sweep.json)"
     )
@@ -132,6 +135,10 @@ def run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     json_path = Path(args.json) if args.json else out / "paper_sweep.json"
+    paired = {"paper": ("paper", "paper"), "consistent": ("tread", "kinematic")}[args.readings]
+    args.torque = args.torque or paired[0]
+    args.braking_model = args.braking_model or paired[1]
+    _say(f"readings: torque {args.torque}, braking {args.braking_model}")
     command = _command_line(args)
     study = run_study(
         gravity=args.gravity,
