@@ -74,7 +74,7 @@ def test_eta_at_drawbar_operates_at_the_required_pull(case, dp_required):
     wheel = WHEELS[case]
     ev = _evaluate(EtaAtDrawbar(dp_required), wheel)
     s_star = float(ev.slip)
-    assert bool(ev.reachable) and 0.0 < s_star < 1.0
+    assert bool(ev.drawbar_reachable) and 0.0 < s_star < 1.0
     W = float(LOAD.W)
     dp = _dp(wheel, s_star)
     assert abs(dp - dp_required) <= DP_TOL * W, (s_star, dp, dp_required)

@@ -44,6 +44,8 @@ WHEEL_FLAGS: dict[str, tuple[str, str, str]] = {
 }
 #: The seed paper's wheel (Table 2): the default of the fields no option or file gives.
 PAPER_WHEEL = {"D": 0.20, "b": 0.10, "h": 0.05, "k_e": 7.0, "grouser_height": 0.0, "grouser_count": 0}
+#: The same without a size: D and b must be given (a test wheel's).
+NO_SIZE = {k: v for k, v in PAPER_WHEEL.items() if k not in ("D", "b")}
 #: Records whose ``wheel`` is one wheel record, readable by ``--wheel``.
 WHEEL_SCHEMAS = ("jaxwheel-fit/1", "jaxwheel-optimum/2", "jaxwheel-wheel/1")
 #: Fields every wheel record carries (a flexible one also P_w, h, k_e).
@@ -148,7 +150,7 @@ def wheels_from_args(
 ) -> list[jw.Wheel]:
     """Every wheel the options name (the Cartesian product of the fields' values).
 
-    ``defaults``: the fields no option or file gives (None: D and b are required);
+    ``defaults``: the fields no option or file gives (:data:`NO_SIZE`: D and b required);
     ``need_pressure``: a flexible wheel must have P_w (False: P_w is a search variable,
     5000 Pa stands in).
     """
@@ -175,6 +177,9 @@ def wheels_from_args(
     for combo in itertools.product(*values.values()):
         w = dict(zip(values, combo, strict=True))
         w["grouser_count"] = int(w["grouser_count"])
+        if (w["grouser_count"] > 0) != (w["grouser_height"] > 0):
+            raise UsageError(f"--grousers = {w['grouser_count']} and --grouser-height = {w['grouser_height']!r} m: "
+                             "give both (a count >= 1 and a height in (0, r)) or neither")  # fmt: skip
         if rigid:
             wheels.append(jw.Wheel.rigid_wheel(**w))
         else:

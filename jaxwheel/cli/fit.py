@@ -18,6 +18,7 @@ import jaxwheel as jw
 from jaxwheel import optimize as opt
 
 from ._case import (
+    NO_SIZE,
     PAPER_WHEEL,
     add_readings,
     add_wheel,
@@ -157,7 +158,7 @@ def run(args) -> int:
     from jaxwheel.apps.fit_summary import plot_fits, report
 
     if args.model == "3d":
-        (wheel,) = wheels_from_args(args, None)
+        (wheel,) = wheels_from_args(args, NO_SIZE)
         return run_3d(args, wheel, options_from_args(args, base=opt.RECOMMENDED_OPTIONS_3D))
     if args.grousers or args.grouser_height:
         raise UsageError("--grousers and --grouser-height need --model 3d (the 2-D fit has no grousers)")
