@@ -261,6 +261,7 @@ def test_cli_fit_json_and_table(tmp_path, flex, capsys):
     write_csv(data, path)
     argv = ["fit", str(path), "--D", "0.2", "--b", "0.1", "--pressure", "10000", "--starts", "1"]
     argv += ["--params", "k_phi", "a_1", "--set", "k_phi=7e5", "phi=37.2", "--json", str(out)]
+    argv += ["--readings", "paper"]  # the readings the synthetic data were made with
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "k_phi" in text and "±" not in text and "converged: True" in text

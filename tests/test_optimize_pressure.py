@@ -131,7 +131,7 @@ def test_no_admissible_design_in_bounds():
     assert res.active_constraints == () and res.iterations == 0
     assert "static_equilibrium" in res.message
     record = json.loads(json.dumps(res.to_json(), allow_nan=False))
-    assert record["schema"] == "jaxwheel-optimum/1"
+    assert record["schema"] == "jaxwheel-optimum/2"
     assert record["P_w_opt"] is None and record["valid"] is False
     # The scan really saw no admissible point, and the model agrees (public API).
     st = jw.static_state(soil, wheel.replace(P_w=np.geomspace(500.0, 2000.0, 16)), load)

@@ -216,7 +216,7 @@ def parse_set(
         name, sep, value = item.partition("=")
         name = name.strip()
         if not sep or name not in names:
-            raise UsageError(f"{flag} {item!r}: expected FIELD=VALUE with FIELD one of {' '.join(names)}")
+            raise UsageError(f"{flag} {item!r}: expected NAME=VALUE with NAME one of {' '.join(names)}")
         try:
             v = float(value)
         except ValueError:
