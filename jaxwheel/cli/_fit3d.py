@@ -22,16 +22,17 @@ from jaxwheel import optimize as opt
 from ._common import UsageError
 
 
-def _case(args):
-    """Data, wheel, starting soil, fitted names and options of a 3-D fit."""
-    from .fit import _parse_set
+def _case(args, wheel, options):
+    """Data, wheel, starting soil, fitted names and options of a 3-D fit (``wheel`` and
+    ``options`` from the shared case options)."""
+    from ._case import parse_set
 
     rft = args.stress == "rft"
     if args.ploughing != "none" and not rft:
         raise UsageError(f"--ploughing {args.ploughing} needs --stress rft")
-    if rft and not args.rigid:
+    if rft and not wheel.rigid:
         raise UsageError("--stress rft models a rigid wheel only: give --rigid, not --pressure")
-    if rft and args.grousers:
+    if rft and wheel.grouser_count:
         raise UsageError("--stress rft models the smooth rim only: --grousers does not apply")
     default = opt.DEFAULT_PARAMS_RFT if rft else opt.DEFAULT_PARAMS_3D
     params = tuple(default if args.params is None else args.params)
@@ -42,30 +43,22 @@ def _case(args):
         raise UsageError("--plot is not available with --model 3d (docs/scripts/cmu_3d_validation.py plots)")
     if args.steps < 1:
         raise UsageError(f"--steps = {args.steps!r} must be at least 1")
-    grousers = dict(grouser_height=args.grouser_height, grouser_count=args.grousers)
-    if (args.grousers > 0) != (args.grouser_height > 0):
+    if (wheel.grouser_count > 0) != (float(wheel.grouser_height) > 0):
         raise UsageError(
-            f"--grousers = {args.grousers} and --grouser-height = {args.grouser_height!r} m: "
+            f"--grousers = {wheel.grouser_count} and --grouser-height = {float(wheel.grouser_height)!r} m: "
             "give both (a count >= 1 and a height in (0, r)) or neither"
         )
-    if args.rigid:
-        wheel = jw.Wheel.rigid_wheel(D=args.D, b=args.b, **grousers)
-    else:
-        wheel = jw.Wheel(D=args.D, b=args.b, P_w=args.pressure, h=args.h, k_e=args.k_e, **grousers)
     data = opt.read_csv(args.data, load_N=args.load)
     soil = opt.start_soil_3d() if args.guess_soil is None else jw.soil_preset(args.guess_soil)
     if rft and args.guess_soil is None:
         soil = opt.rft_soil(1.33e3, 29.0)
-    changes = _parse_set(args.set, tuple(opt.BOUNDS_3D))
+    changes = parse_set(args.set, tuple(opt.BOUNDS_3D))
     if changes:
         soil = soil.replace(**changes)
     if rft:
-        if args.braking_model is not None or args.torque != "paper":
-            print("note: --torque and --braking-model are Wong-Reece readings; RFT does not use them")
+        if args.readings is not None or args.braking_model is not None or args.torque is not None:
+            print("note: --readings, --torque and --braking-model are Wong-Reece readings; RFT uses none")
         options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_RFT, ploughing=args.ploughing)
-        return data, wheel, soil, params, options
-    braking = "kinematic" if args.braking_model is None else args.braking_model
-    options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_3D, torque=args.torque, braking=braking)
     return data, wheel, soil, params, options
 
 
@@ -115,8 +108,8 @@ def _report(fit) -> str:
     return "\n".join(lines)
 
 
-def run_3d(args) -> int:
-    data, wheel, soil, params, options = _case(args)
+def run_3d(args, wheel, options) -> int:
+    data, wheel, soil, params, options = _case(args, wheel, options)
     label = "3-D RFT model" if options.stress == "rft" else "3-D model"
     print(f"jaxwheel fit: {data.n_rows} rows from {args.data} ({label}, {args.steps} steps)", flush=True)
     with warnings.catch_warnings():
