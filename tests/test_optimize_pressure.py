@@ -2,8 +2,10 @@
 without retracing.
 
 References are dense grids of 400 log-spaced pressures of the same objective (case A's
-grid comes from the public jw.performance, independent of optimize/), a 2-D grid for the
-joint search, and central finite differences for the implicit gradient. Compilations
+grid comes from the public jw.performance, independent of optimize/; the others are
+evaluated where the maximum lies: every 20th point, then every point between the coarse
+best's neighbours), a 2-D grid for the joint search, and central finite differences for
+the implicit gradient. Compilations
 are shared: every tread-torque η-at-slip run below reuses one compiled evaluator and
 one compiled optimiser step.
 """
@@ -50,6 +52,32 @@ def grid_best(curve) -> tuple[int, float]:
     return j, float(value[j])
 
 
+COARSE = 20  # the dense grid's coarse pass: every 20th pressure (and the upper bound)
+
+
+def dense_grid_near_best(soil, wheel, load, objective, options):
+    """objective_curve on GRID where its maximum lies: ``(curve, j)``, the curve on
+    GRID[lo:hi] and the index of its best admissible point in it.
+
+    The coarse pass (every COARSE-th pressure) must rise then fall over its admissible
+    points (asserted); the dense maximum then lies between the coarse best's neighbours,
+    and that window of GRID is evaluated in full: the 400-point reference at a sixth of
+    the evaluations.
+    """
+    idx = np.r_[np.arange(0, GRID.size, COARSE), GRID.size - 1]
+    coarse = objective_curve(soil, wheel, load, objective, GRID[idx], options=options)
+    v = coarse["objective"][coarse["admissible"]]
+    steps = np.sign(np.diff(v))
+    falls = np.flatnonzero(steps < 0)
+    assert v.size >= 2 and (falls.size == 0 or np.all(steps[falls[0] :] <= 0)), v  # one peak
+    jc, _ = grid_best(coarse)
+    lo, hi = idx[max(jc - 1, 0)], idx[min(jc + 1, idx.size - 1)] + 1
+    curve = objective_curve(soil, wheel, load, objective, GRID[lo:hi], options=options)
+    j, _ = grid_best(curve)
+    assert 0 < j < hi - lo - 1, (lo, hi, j)  # inside the window, not on its edge
+    return curve, j, lo
+
+
 def public_grid_eta_at_slip(soil, wheel, load, slip, options):
     """η(P_w) at one slip and its admissibility from the public API alone."""
     p = jw.performance(soil, wheel.replace(P_w=GRID), load, slip, options)
@@ -71,15 +99,16 @@ def test_optimum_matches_dense_grid(name):
     soil, wheel, load = make_soil(), jw.paper_wheel(5000.0), load_of(gravity)
     res = optimal_pressure(soil, wheel, load, objective, BOUNDS, options=TREAD)
     if name.startswith("A"):
-        curve = public_grid_eta_at_slip(soil, wheel, load, objective.slip, TREAD)
+        curve, lo = public_grid_eta_at_slip(soil, wheel, load, objective.slip, TREAD), 0
+        j, best = grid_best(curve)
     else:
-        curve = objective_curve(soil, wheel, load, objective, GRID, options=TREAD)
-    j, best = grid_best(curve)
+        curve, j, lo = dense_grid_near_best(soil, wheel, load, objective, TREAD)
+        best = float(curve["objective"][j])
     assert res.valid and res.validity["bottomed_out"] and res.validity["eta_exceeds_one"]
     # An interior optimum in all three cases: the grid maximum has admissible neighbours.
     assert curve["admissible"][j - 1] and curve["admissible"][j + 1]
     assert res.active_constraints == ()
-    assert abs(res.P_w_opt / GRID[j] - 1.0) <= max(0.01, GRID_STEP)
+    assert abs(res.P_w_opt / GRID[lo + j] - 1.0) <= max(0.01, GRID_STEP)
     assert abs(res.objective - best) <= 1e-4
     assert res.objective >= best - 1e-7  # the gradient loop does not lose to the grid
     assert res.evaluations < GRID.size * objective.cost
@@ -93,8 +122,8 @@ def test_optimum_on_bottoming_constraint():
     wheel = jw.paper_wheel(5000.0).replace(h=0.01)
     objective = EtaAtSlip(0.2)
     res = optimal_pressure(soil, wheel, load, objective, BOUNDS, options=TREAD)
-    curve = objective_curve(soil, wheel, load, objective, GRID, options=TREAD)
-    j, best = grid_best(curve)
+    curve, j, lo = dense_grid_near_best(soil, wheel, load, objective, TREAD)
+    best, grid = float(curve["objective"][j]), GRID[lo:]
     assert res.valid
     assert res.active_constraints == ("bottomed_out",)
     assert 0.0 <= res.margins["bottomed_out"] < 1e-4
@@ -102,7 +131,7 @@ def test_optimum_on_bottoming_constraint():
     assert not curve["bottomed_out"][j - 1] and curve["bottomed_out"][j]
     assert curve["objective"][j - 1] > curve["objective"][j]
     assert res.gradient["P_w"] < 0.0
-    assert GRID[j - 1] <= res.P_w_opt <= GRID[j]  # within one grid step, on the feasible side
+    assert grid[j - 1] <= res.P_w_opt <= grid[j]  # within one grid step, on the feasible side
     assert best - 1e-7 <= res.objective <= best + 0.01
 
 
@@ -112,13 +141,13 @@ def test_paper_torque_optimum_on_power_balance():
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
     objective = EtaAtSlip(0.2)
     res = optimal_pressure(soil, wheel, load, objective, BOUNDS, options=PAPER)
-    curve = objective_curve(soil, wheel, load, objective, GRID, options=PAPER)
-    j, best = grid_best(curve)
+    curve, j, lo = dense_grid_near_best(soil, wheel, load, objective, PAPER)
+    best, grid = float(curve["objective"][j]), GRID[lo:]
     assert res.valid and res.torque == "paper"
     assert res.active_constraints == ("eta_exceeds_one",)
     assert 1.0 - 1e-4 <= res.objective <= 1.0
     assert not curve["eta_exceeds_one"][j - 1]  # the next lower grid pressure has η > 1
-    assert GRID[j - 1] <= res.P_w_opt <= GRID[j]
+    assert grid[j - 1] <= res.P_w_opt <= grid[j]
     assert res.objective >= best
 
 
