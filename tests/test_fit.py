@@ -107,45 +107,32 @@ def test_rigid_one_width_flags_k_c_k_phi(rigid_pair):
     assert abs(fit.params["a_1"] / 0.15 - 1) < 1e-4
 
 
-def test_coverage_of_standard_errors(rigid_pair):
-    """2 % noise (σ unknown to the fit, so estimated from the residuals), 40 seeded draws:
-    the truth must lie within 2 standard errors in about 95 % of them.
+def _fit_coverage_script():
+    """docs/scripts/fit_coverage.py, the 40-draw coverage study, as a module."""
+    import importlib.util
+    from pathlib import Path
 
-    For 40 independent draws with p = 0.954 the count within 2 SE is ≥ 33 with probability
-    0.9997, and the mean of z² = ((fit − truth)/SE)² (≈ 1 when the SE are right; its SD
-    over 40 draws is ≈ 0.25) must lie in [0.5, 1.7]: too-large SE fail this, too-small
-    fail both.
+    path = Path(__file__).resolve().parents[1] / "docs" / "scripts" / "fit_coverage.py"
+    spec = importlib.util.spec_from_file_location("fit_coverage", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_standard_errors_on_the_first_draws_of_the_coverage_study():
+    """docs/scripts/fit_coverage.py (2 % noise, σ estimated from the residuals, k_c, k_phi,
+    a_1 from two rigid widths: 40 draws, within 2 SE ≥ 33 and mean z² in [0.5, 1.7]) on
+    its first 8 draws.
+
+    z = (fit − truth)/SE: with right SE the 24 scores have mean z² ≈ 1 (≈ χ²₂₄/24 were
+    they independent: in [0.4, 1.9] with probability 0.99); SE twice too large give
+    ≈ 0.25, half as large ≈ 4, and both fail. No |z| beyond 3.5 (P ≈ 5e-4 each).
     """
-    soil, wheels, _ = rigid_pair
-    names = ("k_c", "k_phi", "a_1")
-    truth = _truth(soil, names)
-    n_draws = 40
-    z = {n: [] for n in names}
-    for seed in range(n_draws):
-        datas = [
-            synthetic_data(
-                soil,
-                w,
-                [49.05],
-                SLIPS8,
-                quantities=ALL,
-                rel_noise=0.02,
-                seed=1000 + 2 * seed + i,
-                with_sigma=False,
-            )
-            for i, w in enumerate(wheels)
-        ]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", IdentifiabilityWarning)
-            fit = fit_soil(datas, wheels, soil, options=FAST)
-        assert fit.converged, (seed, fit.message)
-        for n in names:
-            z[n].append((fit.params[n] - truth[n]) / fit.stderr[n])
-    for n in names:
-        zn = np.asarray(z[n])
-        inside = int(np.sum(np.abs(zn) <= 2.0))
-        assert inside >= 33, (n, inside, zn)
-        assert 0.5 <= float(np.mean(zn**2)) <= 1.7, (n, float(np.mean(zn**2)))
+    z = _fit_coverage_script().standard_scores(8)
+    scores = np.concatenate(list(z.values()))
+    assert scores.shape == (24,) and np.all(np.isfinite(scores))
+    assert np.max(np.abs(scores)) <= 3.5, z
+    assert 0.4 <= float(np.mean(scores**2)) <= 1.9, z
 
 
 LARGE = ("k_phi", "n", "c", "phi", "k")
