@@ -66,7 +66,7 @@ def dense_grid_near_best(soil, wheel, load, objective, options):
     """
     idx = np.r_[np.arange(0, GRID.size, COARSE), GRID.size - 1]
     coarse = objective_curve(soil, wheel, load, objective, GRID[idx], options=options)
-    v = coarse["objective"][coarse["admissible"]]
+    v = coarse["eta"][coarse["admissible"]]
     steps = np.sign(np.diff(v))
     falls = np.flatnonzero(steps < 0)
     assert v.size >= 2 and (falls.size == 0 or np.all(steps[falls[0] :] <= 0)), v  # one peak
