@@ -203,10 +203,40 @@ def _check_operating_point(slip: np.ndarray, load: np.ndarray) -> None:
         raise _bad_row("load_N", load, load <= 0.0, "is outside the valid range (0, inf) N")
 
 
+#: Measured slip angles past ±90° by at most this much [deg] are clamped to ±90° (a rig's
+#: yaw scatters about its set angle: the CMU rows reach 90.07°); further out is an error.
+SLIP_ANGLE_TOLERANCE_DEG = 0.5
+
+
+class SlipAngleClampedWarning(UserWarning):
+    """Slip angles within :data:`SLIP_ANGLE_TOLERANCE_DEG` past ±90° were clamped to ±90°."""
+
+
 def _checked_slip_angle(beta: np.ndarray) -> np.ndarray:
-    bad = ~np.isfinite(beta) | (np.abs(beta) > math.pi / 2)
+    """β per row, rows within the tolerance past ±π/2 clamped to ±π/2 (one warning).
+
+    Clamping is not a mirror symmetry: a driven wheel at 90.04° is not the wheel at
+    89.96° reflected; the row is the measured one at the nearest angle the model takes,
+    and each row keeps its own measured load."""
+    limit = math.pi / 2 + math.radians(SLIP_ANGLE_TOLERANCE_DEG)
+    bad = ~np.isfinite(beta) | (np.abs(beta) > limit)
     if np.any(bad):
-        raise _bad_row("slip_angle", beta, bad, "rad is outside the valid range [-pi/2, pi/2]")
+        raise _bad_row(
+            "slip_angle", beta, bad,
+            f"rad is outside the valid range [-pi/2, pi/2] (by more than {SLIP_ANGLE_TOLERANCE_DEG} deg)",
+        )  # fmt: skip
+    past = np.abs(beta) > math.pi / 2
+    if np.any(past):
+        import warnings
+
+        worst = float(np.rad2deg(np.max(np.abs(beta[past]))))
+        warnings.warn(
+            f"{int(past.sum())} slip angle(s) past ±90° (up to {worst:.3f}°) clamped to ±90° "
+            f"(tolerance {SLIP_ANGLE_TOLERANCE_DEG}°)",
+            SlipAngleClampedWarning,
+            stacklevel=3,
+        )
+        beta = np.clip(beta, -math.pi / 2, math.pi / 2)
     return beta
 
 
@@ -330,8 +360,12 @@ def _cell(path_s: str, i: int, header, name: str, cell: str, load_N: float | Non
     elif canon == "slip_angle":
         if math.isnan(value):
             raise _err(path_s, i, col, "empty cell: every row needs a slip angle (0 for straight running)")
-        if not -90.0 <= value <= 90.0:
-            raise _err(path_s, i, col, f"slip angle = {value!r} deg is outside the valid range [-90, 90] deg")
+        if not abs(value) <= 90.0 + SLIP_ANGLE_TOLERANCE_DEG:  # clamped with a note (_checked_slip_angle)
+            raise _err(
+                path_s, i, col,
+                f"slip angle = {value!r} deg is outside the valid range [-90, 90] deg "
+                f"(accepted up to {SLIP_ANGLE_TOLERANCE_DEG} deg past it, and clamped)",
+            )  # fmt: skip
     elif canon in WHEEL_COLUMNS and not math.isnan(value) and value <= 0.0:
         raise _err(path_s, i, col, f"{name} = {value!r} is outside the valid range (0, inf)")
     elif canon.startswith("sigma_") and not math.isnan(value) and value <= 0.0:
@@ -442,42 +476,3 @@ def write_csv(data: WheelData, path: str | os.PathLike, *, comments: Sequence[st
         w.writerow(names)
         for i in range(data.n_rows):
             w.writerow(["" if not np.isfinite(columns[k][i]) else repr(float(columns[k][i])) for k in names])
-
-
-def as_list(x, kind):
-    """``x`` as a non-empty list of ``kind`` (one ``kind`` becomes a list of one)."""
-    if isinstance(x, kind):
-        return [x]
-    x = list(x)
-    if not x or not all(isinstance(e, kind) for e in x):
-        raise TypeError(f"expected a {kind.__name__} or a non-empty sequence of them")
-    return x
-
-
-def concat_data(datas: list[WheelData]) -> WheelData:
-    """The rows of several data sets, in order (σ given in all or in none per quantity)."""
-    if len(datas) == 1:
-        return datas[0]
-    quantities = [q for q in QUANTITIES if any(q in d.values for d in datas)]
-    n = [d.n_rows for d in datas]
-
-    def cat(get):
-        return np.concatenate([get(d, k) for d, k in zip(datas, n, strict=True)])
-
-    values = {q: cat(lambda d, k, q=q: d.values.get(q, np.full(k, np.nan))) for q in quantities}
-    sigma = {}
-    for q in quantities:
-        has = [q in d.sigma for d in datas if q in d.values]
-        if any(has) and not all(has):
-            raise ValueError(
-                f"sigma_{q} is given in some data sets but not in others: give it in all or none"
-            )
-        if all(has) and has:
-            sigma[q] = cat(lambda d, k, q=q: d.sigma.get(q, np.full(k, np.nan)))
-    return WheelData(
-        slip=cat(lambda d, k: d.slip),
-        load_N=cat(lambda d, k: d.load_N),
-        values=values,
-        sigma=sigma,
-        source="+".join(d.source for d in datas),
-    )

@@ -31,13 +31,14 @@ import numpy as np
 
 import jaxwheel as jw
 
-from ._data import FIT_QUANTITIES, WheelData, as_list, concat_data
+from ._data import FIT_QUANTITIES, WheelData
 from ._fit_problem import Problem, build_problem
 from ._fit_result import FitResult
 from ._identifiability import IdentifiabilityWarning, identifiability
 from ._lm import levenberg_marquardt
 from ._param_maps import DEFAULT_PARAMS, PARAM_NAMES
 from ._screen import adam_phase
+from ._wheel_groups import as_list, concat_data
 
 __all__ = ["DEFAULT_PARAMS", "PARAM_NAMES", "FitOptions", "FitResult", "IdentifiabilityWarning", "fit_soil"]
 

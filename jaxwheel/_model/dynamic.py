@@ -23,7 +23,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from .._numerics.trig import follows_options
+from .._numerics.trig import functions
 from .._outcomes import Validity
 from .._params.load import Load
 from .._params.options import DEFAULT_OPTIONS, ModelOptions
@@ -206,7 +206,6 @@ def _flags(soil, wheel, load, static, slip, beta, found, eta_exceeds, no_power) 
     )
 
 
-@follows_options
 def solve_dynamic(
     soil: Soil,
     wheel: Wheel,
@@ -229,7 +228,8 @@ def solve_dynamic(
     jitted layer on top.
 
     ``slip_angle`` β [rad] ∈ [−π/2, π/2] needs ``options.lateral`` other than "none"
-    (the seed model ignores it); out-of-range traced β is flagged
+    or ``options.stress = "rft"`` (the seed model ignores it; RFT refuses a flexible
+    wheel with ``ValueError``); out-of-range traced β is flagged
     (``validity.slip_angle_in_range``). With ``options.slip_sinkage`` the dynamic solve
     uses Ding et al.'s exponent n(s); ``static`` stays the solve at n.
 
@@ -243,13 +243,17 @@ def solve_dynamic(
     dtype = jnp.result_type(wheel.D)
     slip = jnp.asarray(slip, dtype)
     beta = jnp.asarray(slip_angle, dtype)
+    if options.stress == "rft":  # docs/model.md, "Resistive-force theory"
+        from .rft_solve import solve_rft
+
+        return solve_rft(soil, wheel, load, static, slip, options, beta)
     soil = dynamic_soil(soil, slip, options)
     # The seed model's solve takes no slip angle (its graph stays the seed's).
     args = (soil, wheel, load, static, slip) + ((beta,) if options.lateral != "none" else ())
     _, found, (g, sec, Fy, Mz) = solve_and_evaluate(_solve_rut_variable, _contact_state, options, args)
     balance_tol = jnp.sqrt(jnp.finfo(dtype).eps) * load.W
     found = found & (jnp.abs(sec.Fz - load.W) <= balance_tol)
-    R_w = flexing_resistance(wheel, static.theta_t, static.delta_t)
+    R_w = flexing_resistance(wheel, static.theta_t, static.delta_t, functions(options.trig))
     R = total_resistance(sec.R_c, R_w)
     DP = drawbar_pull(sec.H, R)
     T = sec.T

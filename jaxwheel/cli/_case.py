@@ -178,8 +178,9 @@ def wheels_from_args(
         w = dict(zip(values, combo, strict=True))
         w["grouser_count"] = int(w["grouser_count"])
         if (w["grouser_count"] > 0) != (w["grouser_height"] > 0):
-            raise UsageError(f"--grousers = {w['grouser_count']} and --grouser-height = {w['grouser_height']!r} m: "
-                             "give both (a count >= 1 and a height in (0, r)) or neither")  # fmt: skip
+            n, h = w["grouser_count"], w["grouser_height"]
+            raise UsageError(f"--grousers = {n} and --grouser-height = {h!r} m: give both "
+                             "(a count >= 1 and a height in (0, r)) or neither")  # fmt: skip
         if rigid:
             wheels.append(jw.Wheel.rigid_wheel(**w))
         else:

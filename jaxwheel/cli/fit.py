@@ -49,6 +49,9 @@ Readings: --readings consistent (torque tread, braking kinematic; the default) o
 shear, bulldozing, slip-sinkage, kinematic braking), from optimize.START_3D (or
 --guess-soil), fitting k_phi n c phi k a_0 n_1 unless --params; two more fields:
   n_1 [-] (slip-sinkage)  gamma [N/m^3] (unit weight, bulldozing)
+--model 3d --stress rft fits resistive-force theory (rigid wheels): phi mu_surf unless
+--params; gamma = rho g from --set gamma=... (default 1.33e3 x 9.81), mu_surf [-] the
+wheel-soil friction. --torque and --braking-model are Wong-Reece readings: not used.
 
 example:
   jaxwheel fit data/cmu_smooth_wheel_beta0.csv --D 0.116 --b 0.05 --rigid \\
@@ -106,6 +109,19 @@ def register(subparsers) -> None:
     )
     add_readings(p)
     p.add_argument(
+        "--stress",
+        choices=("wong-reece", "rft"),
+        default="wong-reece",
+        help="soil model of --model 3d: 'wong-reece' (default) or 'rft', resistive-force theory on a "
+        "rigid wheel (fits phi mu_surf unless --params; --torque and --braking-model do not apply)",
+    )
+    p.add_argument(
+        "--ploughing",
+        choices=("none", "heave-friction"),
+        default="none",
+        help="the RFT model's ploughing-face mechanism (--stress rft; default none)",
+    )
+    p.add_argument(
         "--starts", type=int, default=opt.FitOptions.n_starts, help="multi-start points (2d; default 6)"
     )
     p.add_argument(
@@ -160,6 +176,8 @@ def run(args) -> int:
     if args.model == "3d":
         (wheel,) = wheels_from_args(args, NO_SIZE)
         return run_3d(args, wheel, options_from_args(args, base=opt.RECOMMENDED_OPTIONS_3D))
+    if args.stress != "wong-reece" or args.ploughing != "none":
+        raise UsageError("--stress and --ploughing need --model 3d")
     if args.grousers or args.grouser_height:
         raise UsageError("--grousers and --grouser-height need --model 3d (the 2-D fit has no grousers)")
     datas, wheels, soil, options, model_options = build_case(args)
