@@ -42,7 +42,15 @@ pytestmark = pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarn
 
 def _wheel(case: dict, P_w: float) -> dict:
     w = case["wheel"]
+    if "D" in w:  # the wheel record of a jaxwheel-optimum/2 file
+        return dict(D=w["D"], b=w["b"], h=w["h"], k_e=w["k_e"], P_w=P_w, rigid=False)
     return dict(D=w["D_m"], b=w["b_m"], h=w["h_m"], k_e=w["k_e"], P_w=P_w, rigid=False)
+
+
+def _case_of(g: dict) -> tuple[dict, float, Options]:
+    """The wheel, the load W [N] and the readings a golden optimum records."""
+    r = g["readings"]
+    return {"wheel": g["wheel"]}, g["case"]["load"]["W_N"], Options(torque=r["torque"], braking=r["braking"])
 
 
 def _max_load(wheel: dict) -> float:
@@ -79,8 +87,8 @@ class _Drawbar:
     """η at the smallest slip with DP = DP_req, for the case of a golden optimum."""
 
     def __init__(self, g: dict):
-        self.case, self.W, self.dp = g["case"], g["case"]["W_N"], _dp_required(g)
-        self.opts = Options(torque=g["torque"])
+        self.case, self.W, self.opts = _case_of(g)
+        self.dp = _dp_required(g)
 
     def state(self, P_w: float):
         w = _wheel(self.case, P_w)
@@ -104,10 +112,10 @@ def test_drawbar_optimum_sits_on_the_bottoming_boundary():
     # Operating point: measured |Δs*| = 2.5e-16, |Δη| = 2.4e-15.
     assert abs(s_star - g["operating_slip"]) < 1e-12
     assert p["dynamic_equilibrium"] and abs(p["DP"] - ref.dp) < 1e-10
-    assert abs(p["eta"] - g["objective"]) < 1e-12
+    assert abs(p["eta"] - g["eta"]) < 1e-12
     # The boundary δ_t(P_b) = h; the optimum is admissible and on it (measured P − P_b = 0.0027 Pa).
     P_b = optimize.brentq(
-        lambda x: spref.solve_static(SOIL, _wheel(g["case"], x), ref.W, ref.opts)["delta_t"] - w["h"],
+        lambda x: spref.solve_static(SOIL, _wheel(ref.case, x), ref.W, ref.opts)["delta_t"] - w["h"],
         0.9 * P,  # a bracket brentq checks (a sign change); below ~0.5 P no static equilibrium
         1.1 * P,
         xtol=1e-10,
@@ -119,7 +127,7 @@ def test_drawbar_optimum_sits_on_the_bottoming_boundary():
     assert lo < P_b
     grid = np.geomspace(P_b, hi, 10)[1:]
     etas = np.array([ref.eta(x) for x in grid])
-    assert np.all(etas < g["objective"] - 1e-3), etas
+    assert np.all(etas < g["eta"] - 1e-3), etas
     # Gradient: central differences (h = 0.1 Pa) of η*(P_w); measured rel. difference 9e-8.
     h = 0.1
     fd = (ref.eta(P + h) - ref.eta(P - h)) / (2 * h)
@@ -143,8 +151,7 @@ def _assert_static_margin(m: dict, max_load: float, W: float) -> None:
 def test_slip_optimum_is_the_grid_and_brent_maximum():
     g = _golden("opt_tread.json")
     assert g["objective_name"] == "eta_at_slip" and g["active_constraints"] == []
-    case, W, s = g["case"], g["case"]["W_N"], g["operating_slip"]
-    opts = Options(torque=g["torque"])
+    (case, W, opts), s = _case_of(g), g["operating_slip"]
 
     def point(P_w):
         w = _wheel(case, P_w)
@@ -165,9 +172,9 @@ def test_slip_optimum_is_the_grid_and_brent_maximum():
     # A flat optimum (η'' ≈ −2.7e-8 1/Pa²): measured |ΔP_w| = 0.018 Pa, the golden η below
     # the reference's maximum by 4.4e-12.
     assert g["P_w_opt"] == pytest.approx(best.x, abs=0.5)
-    assert 0.0 <= -best.fun - g["objective"] < 1e-10
+    assert 0.0 <= -best.fun - g["eta"] < 1e-10
     w, st, p = point(g["P_w_opt"])
-    assert g["objective"] == pytest.approx(p["eta"], abs=1e-12)
+    assert g["eta"] == pytest.approx(p["eta"], abs=1e-12)
     # Gradient ≈ 0 up to cancellation: central differences (h = 1 Pa), measured |Δ| = 2.6e-13 1/Pa.
     fd = (point(g["P_w_opt"] + 1.0)[2]["eta"] - point(g["P_w_opt"] - 1.0)[2]["eta"]) / 2.0
     assert abs(fd - g["gradient"]["P_w"]) < 5e-12, (fd, g["gradient"]["P_w"])
