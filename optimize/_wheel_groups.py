@@ -1,4 +1,4 @@
-"""Data of several wheels: the rows grouped by their wheel (:func:`split_by_wheel`).
+"""Data of several wheels: rows grouped by wheel (:func:`split_by_wheel`), data sets joined.
 
 A CSV with the wheel columns ``D_m``, ``b_m``, ``pressure_Pa`` (:func:`optimize.read_csv`)
 holds the runs of several wheels; :func:`optimize.fit_soil` takes one data set per

@@ -13,11 +13,10 @@ import pathlib
 
 import pytest
 
+import jaxwheel as jw
 from jaxwheel import cli
 from jaxwheel.cli._case import options_from_args, read_wheel_file, wheels_from_args
 from jaxwheel.cli._load import load_from_args
-
-import jaxwheel as jw
 
 
 def _write(path, record) -> str:
@@ -54,7 +53,10 @@ def _bad_cases(tmp):
         "a wheel JSON missing a field": (["sweep", "--wheel", partial], "grouser_height"),
         "a range with LO >= HI (--vary)": (["design", "--vary", "D=0.3:0.1"], "D=0.3:0.1"),
         "a range with LO >= HI (--bounds)": (["optimize-pressure", "--bounds", "2000", "1000"], "bounds"),
-        "rover options with --mass": (sweep + ["--rover-mass", "20", "--wheels", "4", "--mass", "5"], "--mass"),
+        "rover options with --mass": (
+            sweep + ["--rover-mass", "20", "--wheels", "4", "--mass", "5"],
+            "--mass",
+        ),
         "rover without --wheels": (sweep + ["--rover-mass", "20"], "--wheels"),
         "--rigid with --pressure": (["sweep", "--rigid", "--pressure", "5000"], "rigid"),
         "a flexible wheel without pressure": (["sweep", "--D", "0.2"], "--pressure"),
@@ -64,8 +66,16 @@ def _bad_cases(tmp):
         "--max-slip above 1": (design + ["--max-slip", "1.5"], "--max-slip"),
         "--plot with one varied field": (design + ["--plot", str(tmp / "x.png")], "--plot"),
         "--rigid in optimize-pressure": (["optimize-pressure", "--rigid"], "rigid"),
-        "too many wheels": (["sweep", "--pressure", *[str(1000 + i) for i in range(101)],
-                             "--D", *[f"{0.1 + 0.001 * i:.3f}" for i in range(100)]], "10000"),  # fmt: skip
+        "too many wheels": (
+            [
+                "sweep",
+                "--pressure",
+                *[str(1000 + i) for i in range(101)],
+                "--D",
+                *[f"{0.1 + 0.001 * i:.3f}" for i in range(100)],
+            ],
+            "10000",
+        ),  # fmt: skip
     }
 
 
@@ -115,7 +125,12 @@ def test_wheel_record_round_trip_and_overrides(tmp_path):
     (w,) = wheels_from_args(_args(["sweep", "--wheel", path, "--b", "0.15"]))
     assert float(w.b) == 0.15 and float(w.P_w) == 5000.0
     ws = wheels_from_args(_args(["sweep", "--pressure", "3000", "5000", "--D", "0.2", "0.3"]))
-    assert [(float(w.D), float(w.P_w)) for w in ws] == [(0.2, 3000.0), (0.2, 5000.0), (0.3, 3000.0), (0.3, 5000.0)]
+    assert [(float(w.D), float(w.P_w)) for w in ws] == [
+        (0.2, 3000.0),
+        (0.2, 5000.0),
+        (0.3, 3000.0),
+        (0.3, 5000.0),
+    ]
     rigid = {"D": 0.116, "b": 0.05, "rigid": True, "grouser_height": 0.0, "grouser_count": 0}
     path = _write(tmp_path / "r.json", {"schema": "jaxwheel-fit/1", "wheel": rigid})
     assert read_wheel_file(path) == jw.Wheel.rigid_wheel(0.116, 0.05)

@@ -39,7 +39,19 @@ def _grid_best(fields: tuple[str, ...], n: int) -> float:
 def _design(fields, tmp_path, capsys, extra=()):
     out = tmp_path / "design.json"
     vary = [f"{f}={BOX[f][0]}:{BOX[f][1]}" for f in fields]
-    argv = ["design", "--vary", *vary, "--slip", "0.2", "--samples", "24", "--quiet", "--json", str(out), *extra]
+    argv = [
+        "design",
+        "--vary",
+        *vary,
+        "--slip",
+        "0.2",
+        "--samples",
+        "24",
+        "--quiet",
+        "--json",
+        str(out),
+        *extra,
+    ]
     code = cli.main(argv)
     text, err = capsys.readouterr()
     assert code == 0, err

@@ -13,7 +13,6 @@ import csv
 import json
 
 import numpy as np
-import pytest
 from jaxwheel.optimize import synthetic_data, write_csv
 
 import jaxwheel as jw

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from jaxwheel import optimize as opt
 
 import jaxwheel as jw
 from jaxwheel import cli
+from jaxwheel import optimize as opt
 
 CONSISTENT = jw.ModelOptions(torque="tread", braking="kinematic")
 SLIPS = [-0.3, 0.0, 0.1, 0.3, 0.6]

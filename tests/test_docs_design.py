@@ -2,7 +2,8 @@
 in order, in one folder (with the repository's data/), its printed output compared with
 the text block after it (words exactly, numbers to 1e-3 relative or 1e-6 absolute: a
 gradient at an interior optimum is zero up to cancellation, ~1e-9, and moves with the
-compiler's roundings; the wall-clock ``time`` line is not compared). A regression guard on the page, not a reference.
+compiler's roundings; the wall-clock ``time`` line is not compared). A regression guard on
+the page, not a reference.
 """
 
 from __future__ import annotations

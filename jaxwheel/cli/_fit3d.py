@@ -30,9 +30,9 @@ def _case(args, wheel, options):
     rft = args.stress == "rft"
     if args.ploughing != "none" and not rft:
         raise UsageError(f"--ploughing {args.ploughing} needs --stress rft")
-    if rft and not args.rigid:
+    if rft and not wheel.rigid:
         raise UsageError("--stress rft models a rigid wheel only: give --rigid, not --pressure")
-    if rft and args.grousers:
+    if rft and wheel.grouser_count:
         raise UsageError("--stress rft models the smooth rim only: --grousers does not apply")
     default = opt.DEFAULT_PARAMS_RFT if rft else opt.DEFAULT_PARAMS_3D
     params = tuple(default if args.params is None else args.params)
@@ -56,10 +56,8 @@ def _case(args, wheel, options):
     if changes:
         soil = soil.replace(**changes)
     if rft:
-        if args.braking_model is not None or args.torque is not None or args.readings is not None:
-            print(
-                "note: --readings, --torque and --braking-model are Wong-Reece readings; RFT uses none"
-            )
+        if args.readings is not None or args.braking_model is not None or args.torque is not None:
+            print("note: --readings, --torque and --braking-model are Wong-Reece readings; RFT uses none")
         options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_RFT, ploughing=args.ploughing)
     return data, wheel, soil, params, options
 

@@ -107,7 +107,6 @@ def register(subparsers) -> None:
         metavar="NAME=VALUE",
         help="fix a parameter that is not fitted, or start a fitted one there (SI; phi in degrees)",
     )
-    add_readings(p)
     p.add_argument(
         "--stress",
         choices=("wong-reece", "rft"),
@@ -121,6 +120,7 @@ def register(subparsers) -> None:
         default="none",
         help="the RFT model's ploughing-face mechanism (--stress rft; default none)",
     )
+    add_readings(p)
     p.add_argument(
         "--starts", type=int, default=opt.FitOptions.n_starts, help="multi-start points (2d; default 6)"
     )
