@@ -88,7 +88,7 @@ def _batch(wheel: Wheel) -> tuple[Wheel, int]:
     return jax.tree_util.tree_map(lambda x: np.broadcast_to(np.asarray(x, float), (n,)), wheel), n
 
 
-@jw.jit(static_argnames=("options",), profile="latency")
+@jw.jit(static_argnames=("options",))
 def _operating_core(objective, soil, wheels, load, *, options):
     """The operating point of each wheel of the batch (EnergyAtDrawbar's evaluation)."""
 
@@ -145,7 +145,7 @@ def operating_point(
     }
 
 
-@jw.jit(static_argnames=("options",), profile="latency")
+@jw.jit(static_argnames=("options",))
 def _slope_margin(soil, wheels, weight, thetas, slips, *, options):
     """max over the slips (valid lanes) of DP(s; W(θ)) − DP_req(θ), per wheel and θ:
     ``weight`` = M g / N [N], ``thetas`` (wheels, K) [rad]; (wheels, K)."""
@@ -174,7 +174,7 @@ def steepest_slope(
     *,
     max_slip: float = 0.6,
     n_slips: int = 13,
-    n_theta: int = 16,
+    n_theta: int = 12,
     rounds: int = 4,
     runner: Runner = direct_call,
 ) -> np.ndarray:
@@ -184,7 +184,7 @@ def steepest_slope(
     evenly spaced in [0, ``max_slip``] (``max_slip`` included) under W = M g cos θ / N,
     the model valid there. Found on ``n_theta`` slopes in [0, 89.9°], then ``rounds``
     times on ``n_theta`` slopes across the bracket of the first sign change (the
-    bracket shrinks by n_theta + 1 a round: about 1e-4° with the defaults). NaN where
+    bracket shrinks by n_theta + 1 a round: about 3e-4° with the defaults). NaN where
     the wheel does not reach DP ≥ 0 on flat ground; 89.9° when it climbs everything
     searched.
     """
