@@ -56,6 +56,43 @@ def pytest_unconfigure(config):
         shutil.rmtree(os.environ.pop(TEST_JIT_CACHE_ENV), ignore_errors=True)
 
 
+#: Test files in order of measured cost, heaviest first (-n 0 --durations per file, and
+#: the full run's slowest tests). pytest-xdist hands whole files to the two workers in
+#: collection order (--dist loadfile --no-loadscope-reorder, pyproject.toml; its default
+#: orders files by their number of tests, which put heavy files of few tests, such as
+#: a single subprocess run, last): heavy files start first and light ones fill the end,
+#: so neither worker is left alone with a long file. Files not named follow, in name order.
+HEAVY_FIRST = (
+    "test_optimize_pressure.py",
+    "test_grousers.py",
+    "test_lateral.py",
+    "test_golden_outputs.py",
+    "test_docs_examples.py",
+    "test_core_transforms.py",
+    "test_core_edges.py",
+    "test_solver.py",
+    "test_fit.py",
+    "test_rft.py",
+    "test_xla_defaults.py",
+    "test_second_order.py",
+    "test_rft_cli.py",
+    "test_trig.py",
+    "test_cli_fit3d.py",
+    "test_properties.py",
+    "test_core_gradients.py",
+    "test_float32_3d.py",
+    "test_fit3d.py",
+    "test_optimize_independent.py",
+    "test_cache.py",
+    "test_benchmarks_agree.py",
+)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    rank = {name: i for i, name in enumerate(HEAVY_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: in-file order kept
+
+
 @pytest.fixture(scope="session")
 def paper():
     """Table 2's soil, four wheels and load (g = 9.81)."""
