@@ -25,13 +25,13 @@ from ._compile import direct_call as direct_call
 from ._compile import jit as jit
 from ._model.bekker import bekker_modulus as bekker_modulus
 from ._model.bulldozing import bulldozing_force as bulldozing_force
-from ._model.dynamic import Performance as Performance
 from ._model.dynamic import solve_dynamic as solve_dynamic
 from ._model.forces import SectionForces as SectionForces
 from ._model.forces import section_forces as section_forces
 from ._model.grousers import shear_radius as shear_radius
 from ._model.lateral import LateralForces as LateralForces
 from ._model.lateral import lateral_forces as lateral_forces
+from ._model.performance import Performance as Performance
 from ._model.slip_sinkage import sinkage_exponent as sinkage_exponent
 from ._model.static import StaticState as StaticState
 from ._model.static import solve_static as solve_static

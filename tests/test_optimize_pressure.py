@@ -47,7 +47,7 @@ def load_of(gravity: str) -> jw.Load:
 
 
 def grid_best(curve) -> tuple[int, float]:
-    value = np.where(curve["admissible"], curve["objective"], -np.inf)
+    value = np.where(curve["admissible"], curve["eta"], -np.inf)
     j = int(np.argmax(value))
     return j, float(value[j])
 
@@ -66,7 +66,7 @@ def dense_grid_near_best(soil, wheel, load, objective, options):
     """
     idx = np.r_[np.arange(0, GRID.size, COARSE), GRID.size - 1]
     coarse = objective_curve(soil, wheel, load, objective, GRID[idx], options=options)
-    v = coarse["objective"][coarse["admissible"]]
+    v = coarse["eta"][coarse["admissible"]]
     steps = np.sign(np.diff(v))
     falls = np.flatnonzero(steps < 0)
     assert v.size >= 2 and (falls.size == 0 or np.all(steps[falls[0] :] <= 0)), v  # one peak
@@ -82,7 +82,7 @@ def public_grid_eta_at_slip(soil, wheel, load, slip, options):
     """η(P_w) at one slip and its admissibility from the public API alone."""
     p = jw.performance(soil, wheel.replace(P_w=GRID), load, slip, options)
     ok = np.asarray(p.valid) & np.isfinite(np.asarray(p.eta))
-    return {"objective": np.asarray(p.eta), "admissible": ok}
+    return {"eta": np.asarray(p.eta), "admissible": ok}
 
 
 CASES = {
@@ -103,14 +103,14 @@ def test_optimum_matches_dense_grid(name):
         j, best = grid_best(curve)
     else:
         curve, j, lo = dense_grid_near_best(soil, wheel, load, objective, TREAD)
-        best = float(curve["objective"][j])
+        best = float(curve["eta"][j])
     assert res.valid and res.validity["bottomed_out"] and res.validity["eta_exceeds_one"]
     # An interior optimum in all three cases: the grid maximum has admissible neighbours.
     assert curve["admissible"][j - 1] and curve["admissible"][j + 1]
     assert res.active_constraints == ()
     assert abs(res.P_w_opt / GRID[lo + j] - 1.0) <= max(0.01, GRID_STEP)
-    assert abs(res.objective - best) <= 1e-4
-    assert res.objective >= best - 1e-7  # the gradient loop does not lose to the grid
+    assert abs(res.eta - best) <= 1e-4
+    assert res.eta >= best - 1e-7  # the gradient loop does not lose to the grid
     assert res.evaluations < GRID.size * objective.cost
     assert abs(res.gradient["P_w"]) * res.P_w_opt < 1e-3  # stationary: dη/dlog P_w ≈ 0
 
@@ -123,16 +123,16 @@ def test_optimum_on_bottoming_constraint():
     objective = EtaAtSlip(0.2)
     res = optimal_pressure(soil, wheel, load, objective, BOUNDS, options=TREAD)
     curve, j, lo = dense_grid_near_best(soil, wheel, load, objective, TREAD)
-    best, grid = float(curve["objective"][j]), GRID[lo:]
+    best, grid = float(curve["eta"][j]), GRID[lo:]
     assert res.valid
     assert res.active_constraints == ("bottomed_out",)
     assert 0.0 <= res.margins["bottomed_out"] < 1e-4
     # The constraint binds: the next lower grid pressure bottoms out, and η would rise there.
     assert not curve["bottomed_out"][j - 1] and curve["bottomed_out"][j]
-    assert curve["objective"][j - 1] > curve["objective"][j]
+    assert curve["eta"][j - 1] > curve["eta"][j]
     assert res.gradient["P_w"] < 0.0
     assert grid[j - 1] <= res.P_w_opt <= grid[j]  # within one grid step, on the feasible side
-    assert best - 1e-7 <= res.objective <= best + 0.01
+    assert best - 1e-7 <= res.eta <= best + 0.01
 
 
 def test_paper_torque_optimum_on_power_balance():
@@ -142,13 +142,13 @@ def test_paper_torque_optimum_on_power_balance():
     objective = EtaAtSlip(0.2)
     res = optimal_pressure(soil, wheel, load, objective, BOUNDS, options=PAPER)
     curve, j, lo = dense_grid_near_best(soil, wheel, load, objective, PAPER)
-    best, grid = float(curve["objective"][j]), GRID[lo:]
+    best, grid = float(curve["eta"][j]), GRID[lo:]
     assert res.valid and res.torque == "paper"
     assert res.active_constraints == ("eta_exceeds_one",)
-    assert 1.0 - 1e-4 <= res.objective <= 1.0
+    assert 1.0 - 1e-4 <= res.eta <= 1.0
     assert not curve["eta_exceeds_one"][j - 1]  # the next lower grid pressure has η > 1
     assert grid[j - 1] <= res.P_w_opt <= grid[j]
-    assert res.objective >= best
+    assert res.eta >= best
 
 
 def test_no_admissible_design_in_bounds():
@@ -156,11 +156,11 @@ def test_no_admissible_design_in_bounds():
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
     res = optimal_pressure(soil, wheel, load, EtaAtSlip(0.2), (500.0, 2000.0), options=TREAD)
     assert not res.valid
-    assert res.P_w_opt is None and res.objective is None and res.design is None
+    assert res.P_w_opt is None and res.eta is None and res.design is None
     assert res.active_constraints == () and res.iterations == 0
     assert "static_equilibrium" in res.message
     record = json.loads(json.dumps(res.to_json(), allow_nan=False))
-    assert record["schema"] == "jaxwheel-optimum/1"
+    assert record["schema"] == "jaxwheel-optimum/2"
     assert record["P_w_opt"] is None and record["valid"] is False
     # The scan really saw no admissible point, and the model agrees (public API).
     st = jw.static_state(soil, wheel.replace(P_w=np.geomspace(500.0, 2000.0, 16)), load)
@@ -178,10 +178,10 @@ def test_implicit_gradient_matches_finite_difference():
     h = 1e-4 * p0
     # Padded to four lanes: the same compiled evaluator as the search.
     vals = objective_curve(soil, wheel, load, objective, [p0 - h, p0 + h, p0, p0], options=TREAD)
-    fd = (vals["objective"][1] - vals["objective"][0]) / (2 * h)
+    fd = (vals["eta"][1] - vals["eta"][0]) / (2 * h)
     assert fd < 0
     np.testing.assert_allclose(res.gradient["P_w"], fd, rtol=2e-4)
-    np.testing.assert_allclose(vals["objective"][2], res.objective, rtol=1e-12)
+    np.testing.assert_allclose(vals["eta"][2], res.eta, rtol=1e-12)
 
 
 def test_joint_design_beats_pressure_alone_and_matches_grid():
@@ -200,8 +200,8 @@ def test_joint_design_beats_pressure_alone_and_matches_grid():
         best = max(best, grid_best(c)[1])
     assert res.valid and set(res.design) == {"P_w", "b"}
     assert "b_max" in res.active_constraints
-    assert res.objective >= best - 1e-6
-    assert res.objective > one_d.objective  # b = 0.1 m is inside the box
+    assert res.eta >= best - 1e-6
+    assert res.eta > one_d.eta  # b = 0.1 m is inside the box
     assert res.evaluations < 60 * 24 * objective.cost
     if before.get("merit_and_gradient"):
         assert _evaluation.TRACE_COUNTS == before  # 1-D and joint share one compilation
@@ -245,9 +245,9 @@ def test_cli_optimize_pressure(tmp_path, capsys):
     text = capsys.readouterr().out
     assert rc == 0 and "active constraints" in text and "P_w*" in text
     record = json.loads(out_json.read_text())
-    expected = {"schema", "P_w_opt", "objective", "objective_name", "iterations", "evaluations"}
-    assert expected | {"active_constraints", "valid", "torque"} <= set(record)
-    assert record["schema"] == "jaxwheel-optimum/1" and record["torque"] == "tread"
+    expected = {"schema", "P_w_opt", "eta", "quantity", "objective_name", "iterations", "evaluations"}
+    assert expected | {"active_constraints", "valid", "readings", "wheel", "case"} <= set(record)
+    assert record["schema"] == "jaxwheel-optimum/2" and record["readings"]["torque"] == "tread"
     assert record["valid"] is True and record["objective_name"] == "eta_at_slip"
     assert isinstance(record["active_constraints"], list) and isinstance(record["evaluations"], int)
     soil, wheel, load = jw.paper_soil(), jw.paper_wheel(5000.0), load_of("earth")
@@ -288,7 +288,7 @@ res = optimal_pressure(jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(49.05), 
                        (1.0e3, 2.0e4), options=jw.ModelOptions(torque="tread"),
                        runner=_program_store.cached_call)  # fmt: skip
 assert _program_store.store_enabled()
-print(json.dumps([res.design["P_w"], res.objective, res.evaluations, res.valid]))
+print(json.dumps([res.design["P_w"], res.eta, res.evaluations, res.valid]))
 """
 
 
@@ -314,5 +314,5 @@ def test_search_through_the_program_store_equals_the_direct_search(tmp_path):
                            options=TREAD)  # fmt: skip
     assert valid and res.valid
     assert P_w == pytest.approx(res.design["P_w"], rel=1e-12)
-    assert objective == pytest.approx(res.objective, rel=1e-12)
+    assert objective == pytest.approx(res.eta, rel=1e-12)
     assert evaluations == res.evaluations

@@ -20,6 +20,7 @@ import jax.numpy as jnp
 from .._solver.implicit import solve_and_evaluate
 from .._solver.root import first_root, first_root_newton, first_root_secant
 from .forces import SectionForces
+from .performance import Performance, efficiency_and_flags, lane_flags
 from .rft_wheel import rft_forces
 
 
@@ -75,8 +76,6 @@ def solve_rft(soil, wheel, load, static, slip, options, beta):
     Σ(p_x dF_y − p_y dF_x) (side faces included), θ_f = θ_e and θ_r = −θ_e the edges of
     the immersed arc, z_flat = z, θ_m = NaN (no stress peak), η as eq 18.
     """
-    from .dynamic import Performance, _flags, efficiency_and_flags
-
     check_rft_wheel(wheel)
     dtype = jnp.result_type(wheel.D)
     args = (soil, wheel, load, slip, beta)
@@ -85,7 +84,7 @@ def solve_rft(soil, wheel, load, static, slip, options, beta):
     DP, T = out.F[0], out.T
     eta, no_power, exceeds = efficiency_and_flags(DP, T, slip, wheel.r)
     feasible = dataclasses.replace(static, feasible=jnp.asarray(True), bottomed_out=jnp.asarray(False))
-    validity = _flags(soil, wheel, load, feasible, slip, beta, found, exceeds, no_power)
+    validity = lane_flags(soil, wheel, load, feasible, slip, beta, found, exceeds, no_power)
     nan = jnp.asarray(jnp.nan, dtype)
     m = lambda x: jnp.where(found, x, nan)  # noqa: E731
     theta_e = jnp.arccos(jnp.clip(1.0 - z / wheel.r, -1.0, 1.0))
