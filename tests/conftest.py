@@ -63,6 +63,7 @@ def pytest_unconfigure(config):
 #: a single subprocess run, last): heavy files start first and light ones fill the end,
 #: so neither worker is left alone with a long file. Files not named follow, in name order.
 HEAVY_FIRST = (
+    "test_docs_design.py",
     "test_optimize_pressure.py",
     "test_grousers.py",
     "test_lateral.py",
@@ -72,10 +73,14 @@ HEAVY_FIRST = (
     "test_core_edges.py",
     "test_solver.py",
     "test_fit.py",
+    "test_cli_design.py",
+    "test_cli_sweep.py",
+    "test_rover.py",
     "test_rft.py",
     "test_xla_defaults.py",
     "test_second_order.py",
     "test_rft_cli.py",
+    "test_cli_fit_wheels.py",
     "test_trig.py",
     "test_cli_fit3d.py",
     "test_properties.py",
