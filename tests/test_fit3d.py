@@ -116,7 +116,10 @@ def test_standard_errors_match_an_independent_computation(noisy_fit):
     assert abs(fit.params["phi"] - math.radians(32.0)) < 3 * fit.stderr["phi"]
     for q, s in NOISE.items():
         assert 0.5 * s < fit.sigma[q] < 1.5 * s
-    assert fit.warnings == () and fit.non_identifiable == ()
+    # The one note: the rows at s = 0, where kinematic braking's dF/ds jumps.
+    at_zero = int(np.sum(d.slip == 0.0))
+    assert fit.warnings == (f"{at_zero} row(s) at s = 0, {fit.warnings[0].split(', ', 1)[1]}",)
+    assert at_zero > 0 and "dF/ds jumps" in fit.warnings[0] and fit.non_identifiable == ()
     assert 1.0 <= fit.condition_number < 10.0 and fit.dof == 3 * d.n_rows - 2
     assert all(z < 1e-2 for z in fit.gauss_newton_step.values())
 

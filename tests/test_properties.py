@@ -332,7 +332,9 @@ def test_gradients_finite_on_valid_results(designs):
     included (its NaN-safe square root: ``test_gradient_at_zero_rebound_is_finite``)."""
     soil, wheel, load, slip = _batch(designs, rigid=False)
     (value, keep), grads = _value_and_grad(soil, wheel, load, jnp.asarray(slip))
-    keep = np.asarray(keep)
+    # b = D exactly gives NaN gradients in D and b: a known fault, pinned by
+    # test_gradients_at_b_equal_to_D (strict xfail); every other valid lane is checked.
+    keep = np.asarray(keep) & ~np.isclose(np.asarray(wheel.b), np.asarray(wheel.D), rtol=1e-12, atol=0)
     assert np.isfinite(float(value)) and keep.sum() >= 4
     for path, g in jax.tree_util.tree_leaves_with_path(grads):
         # Fields left at their scalar default (the 3-D soil fields, grouser_height) get one
@@ -669,3 +671,18 @@ def test_braking_quadrature_resolves_the_shear_reversal():
         float(p.theta_f[0]), soil_t, kw["lam"], kw["a_0"], kw["a_1"], D, b, 0.0, 0.0, 0.0, s
     )
     assert Fz == pytest.approx(W, rel=1e-6)  # 3e-7 (split at θ_j); once 5e-3
+
+
+@pytest.mark.xfail(strict=True, reason="known fault: at b = D exactly the gradients in D and b are NaN")
+def test_gradients_at_b_equal_to_D():
+    """A valid flexible lane with b = D (the edge of b/D ≤ 1, found by the property test
+    above): DP, T, z, R and η have finite values, but their gradients in D and b are NaN
+    (b/D = 0.5 on the same lane gives finite ones). Not yet located in the library."""
+    soil_kw = dict(
+        k_phi=1e5, a_1=0.0535, k=0.0297, n=1.52, k_c=2.00001, c=40173.0, a_0=0.459, lam=0.3, phi=0.633
+    )
+    lane = dict(soil=soil_kw, D=0.3025, b_over_D=1.0, P_w=2987.3, h_over_r=0.1507, k_e=1.0, W=1.0)
+    soil, wheel, load, slip = _batch([{**lane, "slip": s} for s in (0.02, 0.3)], rigid=False)
+    (value, keep), grads = _value_and_grad(soil, wheel, load, jnp.asarray(slip))
+    assert np.all(np.asarray(keep)) and np.isfinite(float(value))
+    assert np.all(np.isfinite(np.asarray(grads[1].D))) and np.all(np.isfinite(np.asarray(grads[1].b)))

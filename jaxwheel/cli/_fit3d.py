@@ -57,7 +57,7 @@ def _case(args, wheel, options):
         soil = soil.replace(**changes)
     if rft:
         if args.readings is not None or args.braking_model is not None or args.torque is not None:
-            print("note: --readings, --torque and --braking-model are Wong-Reece readings; RFT uses none")
+            print("note: --readings, --torque, --braking-model: Wong-Reece readings; RFT does not use them")
         options = dataclasses.replace(opt.RECOMMENDED_OPTIONS_RFT, ploughing=args.ploughing)
     return data, wheel, soil, params, options
 
