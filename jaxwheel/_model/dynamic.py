@@ -18,8 +18,6 @@ safety net, a root whose balance |F_z − W| exceeds √ε·W is reported as not
 
 from __future__ import annotations
 
-import dataclasses
-
 import jax
 import jax.numpy as jnp
 
@@ -29,7 +27,7 @@ from .._params.options import DEFAULT_OPTIONS, ModelOptions
 from .._params.soil import Soil
 from .._params.wheel import Wheel
 from .._solver.implicit import solve_and_evaluate
-from .._solver.root import first_root, first_root_newton, first_root_secant
+from .._solver.root import first_root_on_unit_interval
 from .bulldozing import bulldozing_force
 from .forces import (
     drawbar_pull,
@@ -92,19 +90,7 @@ def _solve_rut_variable(args, options):
     """x ∈ [0, 1] of the smallest root of F_z = W (rut depth u = (z_max − δ_t) x⁴), found flag.
 
     ``args`` = (soil, wheel, load, static, slip[, β]): :func:`_dynamic_residual`'s."""
-    dtype = jnp.result_type(args[1].D)
-    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
-    if options.solver in ("secant", "newton"):
-        # Quadrature by need: the scan and the first steps at ``coarse_order``, the
-        # polishing steps (and every reported force) at ``quad_order``.
-        coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
-        find, steps, coarse_steps = {
-            "secant": (first_root_secant, options.secant_steps, options.secant_coarse_steps),
-            "newton": (first_root_newton, options.newton_steps, options.coarse_steps),
-        }[options.solver]
-        n_scan = options.scan_points
-        return find(_dynamic_residual, options, n_scan, steps, zero, one, args, coarse, coarse_steps)
-    return first_root(_dynamic_residual, options, options.scan_points, options.refine_steps, zero, one, args)
+    return first_root_on_unit_interval(_dynamic_residual, options, args, jnp.result_type(args[1].D))
 
 
 def _contact_state(x, args, options):

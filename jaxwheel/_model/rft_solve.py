@@ -18,7 +18,7 @@ import jax
 import jax.numpy as jnp
 
 from .._solver.implicit import solve_and_evaluate
-from .._solver.root import first_root, first_root_newton, first_root_secant
+from .._solver.root import first_root_on_unit_interval
 from .forces import SectionForces
 from .performance import Performance, efficiency_and_flags, lane_flags
 from .rft_wheel import rft_forces
@@ -46,16 +46,7 @@ def _residual(x, args, options):
 
 
 def _find(args, options):
-    dtype = jnp.result_type(args[1].D)
-    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
-    if options.solver in ("secant", "newton"):
-        coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
-        find, steps, coarse_steps = {
-            "secant": (first_root_secant, options.secant_steps, options.secant_coarse_steps),
-            "newton": (first_root_newton, options.newton_steps, options.coarse_steps),
-        }[options.solver]
-        return find(_residual, options, options.scan_points, steps, zero, one, args, coarse, coarse_steps)
-    return first_root(_residual, options, options.scan_points, options.refine_steps, zero, one, args)
+    return first_root_on_unit_interval(_residual, options, args, jnp.result_type(args[1].D))
 
 
 def _sections(out, dtype):

@@ -19,6 +19,7 @@ over no arrays; ``options`` is hashable and static.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from typing import Any
 
@@ -183,3 +184,23 @@ def _staged_vjp(stages):
 
 first_root_newton.defvjp(*_staged_vjp(bracket_and_newton))
 first_root_secant.defvjp(*_staged_vjp(bracket_and_secant))
+
+
+def first_root_on_unit_interval(residual: Residual, options, args, dtype) -> tuple[jax.Array, jax.Array]:
+    """(x, found): the smallest root in [0, 1] of ``residual(x, args, options)`` by the
+    finder ``options.solver`` names (:class:`jaxwheel.ModelOptions`).
+
+    ``"secant"`` and ``"newton"`` quadrature by need: the scan and their first steps at
+    ``coarse_order``, the polishing steps (and every reported force) at ``quad_order``;
+    ``"illinois"`` is :func:`first_root` at ``quad_order`` throughout. ``dtype`` is the
+    bracket's (the wheel's float type). Every model's sinkage solve picks its finder here.
+    """
+    zero, one = jnp.zeros((), dtype), jnp.ones((), dtype)
+    if options.solver in ("secant", "newton"):
+        coarse = dataclasses.replace(options, quad_order=min(options.coarse_order, options.quad_order))
+        find, steps, coarse_steps = {
+            "secant": (first_root_secant, options.secant_steps, options.secant_coarse_steps),
+            "newton": (first_root_newton, options.newton_steps, options.coarse_steps),
+        }[options.solver]
+        return find(residual, options, options.scan_points, steps, zero, one, args, coarse, coarse_steps)
+    return first_root(residual, options, options.scan_points, options.refine_steps, zero, one, args)
