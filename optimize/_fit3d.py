@@ -23,6 +23,7 @@ loss's weights.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import warnings
 from collections.abc import Sequence
@@ -108,9 +109,11 @@ SOIL_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(jw.Soil)
 UNITS_3D = {**PARAM_UNITS, "n_1": "-", "gamma": "N/m^3", "mu_surf": "-"}
 
 
+@functools.cache
 def default_optimizer_3d() -> optax.GradientTransformation:
     """The default step rule of :func:`fit_3d`: ``optax.adam(0.05)`` on the coordinates u
-    (0.05 in u is a 5 % step of a log-parametrised field)."""
+    (0.05 in u is a 5 % step of a log-parametrised field). One object for every call:
+    the optimiser is a static argument of the compiled step, so fits share its program."""
     return optax.adam(0.05)
 
 
@@ -282,20 +285,25 @@ class Fit3DResult:
         }
 
 
-def _run(loss, u0, optimizer, steps):
-    """``steps`` jitted optax steps from u0; the best iterate seen and the loss history."""
+@jw.jit(static_argnames=("names", "options", "optimizer"))
+def _step(u, state, base, wheel, arrays, names, options, optimizer):
+    """One optax step of the loss of ``_loss_fn``: (u', state', L(u)). The rows, the base
+    soil and the wheel are arguments, not constants: every fit with the same fitted
+    fields, options, optimiser and row count runs one compiled program."""
+    val, g = jax.value_and_grad(_loss_fn(names, base, wheel, options, arrays))(u)
+    g = jnp.where(jnp.isfinite(g), g, 0.0)  # a lane's NaN gradient must not poison u
+    upd, state = optimizer.update(g, state, u)
+    return optax.apply_updates(u, upd), state, val
+
+
+def _run(problem, u0, optimizer, steps):
+    """``steps`` jitted optax steps from u0 on ``problem`` = (base, wheel, arrays, names,
+    options); the best iterate seen and the loss history."""
+    base, wheel, arrays, names, options = problem
     state = optimizer.init(u0)
-
-    @jw.jit
-    def step(u, state):
-        val, g = jax.value_and_grad(loss)(u)
-        g = jnp.where(jnp.isfinite(g), g, 0.0)  # a lane's NaN gradient must not poison u
-        upd, state = optimizer.update(g, state, u)
-        return optax.apply_updates(u, upd), state, val
-
     u, best, history = u0, (math.inf, u0), []
     for _ in range(steps):
-        u_next, state, val = step(u, state)
+        u_next, state, val = _step(u, state, base, wheel, arrays, names, options, optimizer)
         history.append(float(val))
         if history[-1] < best[0]:
             best = (history[-1], u)
@@ -357,8 +365,8 @@ def fit_3d(
     names = _check_args(data, params, options, steps)
     optimizer = default_optimizer_3d() if optimizer is None else optimizer
     dtype = jnp.result_type(float)
-    loss = _loss_fn(names, soil_guess, wheel, options, _arrays(data, dtype))
-    u, best, history = _run(loss, jnp.asarray(_to_u(names, soil_guess), dtype), optimizer, steps)
+    problem = (soil_guess, wheel, _arrays(data, dtype), names, options)
+    u, best, history = _run(problem, jnp.asarray(_to_u(names, soil_guess), dtype), optimizer, steps)
     return _fit_result(data, wheel, soil_guess, names, options, u, (float(best), history, int(steps)), warn)
 
 

@@ -46,13 +46,42 @@ def synthetic():
     return data, p
 
 
+#: One optimiser object for the module's fits: it is a static argument of the compiled
+#: step, so fits with the same fields and row count share one program.
+OPTIMIZER = optax.adam(optax.exponential_decay(0.05, 40, 0.5))
+
+
 @pytest.fixture(scope="module")
 def fitted(synthetic):
     data, _ = synthetic
-    optimizer = optax.adam(optax.exponential_decay(0.05, 40, 0.5))
     return opt.fit_3d(
-        data, WHEEL, opt.start_soil_3d(), params=("k_phi", "phi"), steps=150, optimizer=optimizer
+        data, WHEEL, opt.start_soil_3d(), params=("k_phi", "phi"), steps=150, optimizer=OPTIMIZER
     )
+
+
+def test_fits_of_the_same_shape_share_the_compiled_step(synthetic, fitted):
+    """Other rows, start and soil of the same row count (a cross-validation fold) reuse
+    the compiled step: the rows are its arguments, not constants."""
+    from jaxwheel.optimize._fit3d import _step
+
+    data, _ = synthetic
+    before = _step._cache_size()
+    other = opt.WheelData.from_arrays(
+        data.slip[::-1],
+        21.0,
+        slip_angle=data.slip_angle,
+        **{q: data.values[q] + 0.1 for q in data.quantities},
+    )
+    fit = opt.fit_3d(
+        other,
+        WHEEL,
+        opt.start_soil_3d(c=900.0),
+        params=("k_phi", "phi"),
+        steps=2,
+        optimizer=OPTIMIZER,
+        warn=False,
+    )
+    assert _step._cache_size() == before and fit.steps == 2
 
 
 #: Seeded noise per quantity (about 5 % of each quantity's spread over the rows).
@@ -66,11 +95,10 @@ def noisy_fit(synthetic):
     rng = np.random.default_rng(1)
     noisy = {q: getattr(p, q) + NOISE[q] * rng.standard_normal(data.n_rows) for q in NOISE}
     d = opt.WheelData.from_arrays(data.slip, 20.0, slip_angle=data.slip_angle, **noisy)
-    optimizer = optax.adam(optax.exponential_decay(0.05, 40, 0.5))
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a well-posed fit warns of nothing
         fit = opt.fit_3d(
-            d, WHEEL, opt.start_soil_3d(), params=("k_phi", "phi"), steps=150, optimizer=optimizer
+            d, WHEEL, opt.start_soil_3d(), params=("k_phi", "phi"), steps=150, optimizer=OPTIMIZER
         )
     return d, fit
 
@@ -241,6 +269,7 @@ def test_loss_gradient_matches_central_differences_with_an_invalid_row(synthetic
     its axle): the penalty counts it, its NaN forward values are masked, and the gradient
     stays finite, so the step's NaN-to-0 replacement leaves the valid rows' gradient whole."""
     import jax
+
     from jaxwheel.optimize import _fit3d as f3
 
     data, p = synthetic
