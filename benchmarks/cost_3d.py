@@ -1,7 +1,8 @@
 """Cost of a 3-D point against a 2-D point, the same points in one process.
 
-A batch of flexible designs (P_w over 2.5–20 kPa) × slips in [0.05, 0.9]. The 2-D case
-is the seed model (``lateral="none"``, β = 0); the 3-D cases take the recommended
+A batch of flexible designs (P_w over 2.5–20 kPa) × slips in [0.05, 0.9], all on one soil
+(Table 2's, with n_1 = 0.3 and a unit weight for slip-sinkage and bulldozing). The 2-D
+case is the seed model (``lateral="none"``, β = 0); the 3-D cases take the recommended
 options (lateral shear, bulldozing, slip-sinkage) at a slip angle β ≠ 0 (one β per slip,
 10°–80°), with and without grousers. Each case is compiled and run once, then timed
 ``repeats`` times with the cases interleaved; the median per point is kept.
@@ -23,8 +24,7 @@ BASE = "2-D (lateral none, β = 0)"
 
 def cases(n_designs: int, n_slips: int) -> dict:
     """Case name → (soil, wheel, load, slips, options, slip angle [rad])."""
-    soil = jw.paper_soil()
-    soil3 = soil.replace(n_1=0.3, gamma=1.33e3 * 9.81)
+    soil3 = jw.paper_soil().replace(n_1=0.3, gamma=1.33e3 * 9.81)
     load = jw.Load(W=jw.paper_case()[2].W)
     wheel = jw.Wheel(D=0.2, b=0.1, P_w=np.geomspace(2500.0, 20000.0, n_designs), h=0.05, k_e=7.0)
     grousered = wheel.replace(grouser_height=0.005, grouser_count=16)
@@ -32,7 +32,7 @@ def cases(n_designs: int, n_slips: int) -> dict:
     betas = np.radians(np.linspace(10.0, 80.0, n_slips))
     iso = jw.ModelOptions(**dict(OPTS_3D, lateral="isotropic"))
     return {
-        BASE: (soil, wheel, load, slips, jw.ModelOptions(), 0.0),
+        BASE: (soil3, wheel, load, slips, jw.ModelOptions(), 0.0),
         "3-D ishigami + bulldozing + slip-sinkage": (
             soil3,
             wheel,
