@@ -23,6 +23,9 @@ Fixed before any result was seen, and not changed after:
     unsolved fraction) and maps (φ logistic on (0, π/2), μ_s on (0, 2)), Adam(0.05),
     ``--rft-steps`` steps; the rows are padded to the wheel's 189 so that one compiled
     loss serves every fold. RFT at quad_order = 12 (coarse 8).
+- compiled programs: every leave-one-out fold trains on 162 rows and predicts 27, so its
+  fits and predictions rerun the first fold's programs (fit_3d's step takes the rows as
+  arguments; JAX_LOG_COMPILES=1 shows no compilation after the first fold).
 - quantities: drawbar pull F_x, lateral force F_y, sinkage z; each row at its own load.
 """
 
