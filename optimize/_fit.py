@@ -66,6 +66,12 @@ class FitOptions:
             an orthogonal design would. Below ``null_tol`` the combination is not
             determined at all and its parameters get infinite standard errors.
         null_tol: see ``cond_warn``.
+        edge_tol: warn about a row whose dimensionless margin to a validity edge
+            ((max_load − W)/W, (h − δ_t)/h or 1 − η) is below this at the optimum: the
+            row sits on the edge of its condition, a small change of the parameters
+            leaves it without a model value, and the fit's minimum may be held there by
+            that edge rather than by the data (the design searches' 10⁻³ rule for an
+            active constraint).
         seed: seed of the start perturbations.
     """
 
@@ -82,6 +88,7 @@ class FitOptions:
     corr_warn: float = 0.99
     cond_warn: float = 1e-5
     null_tol: float = 1e-13
+    edge_tol: float = 1e-3
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -89,7 +96,7 @@ class FitOptions:
             v = getattr(self, name)
             if not isinstance(v, int) or v < lo:
                 raise ValueError(f"FitOptions.{name} = {v!r} must be an integer >= {lo}")
-        for name in ("spread", "adam_lr", "gtol", "ftol", "xtol"):
+        for name in ("spread", "adam_lr", "gtol", "ftol", "xtol", "edge_tol"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"FitOptions.{name} = {v!r} must be a finite number >= 0")
@@ -205,6 +212,34 @@ def _row_notes(flags: np.ndarray) -> list[str]:
     return ["at the optimum the model flags " + ", ".join(reasons or ["some rows as invalid"])]
 
 
+#: The validity edges with a smooth margin, in the column order of ``Problem.evaluate``'s
+#: margins, with the margin's formula for the note.
+EDGE_MARGINS: tuple[tuple[str, str], ...] = (
+    ("static_equilibrium", "(max_load - W)/W"),
+    ("bottomed_out", "(h - delta_t)/h"),
+    ("eta_exceeds_one", "1 - eta"),
+)
+
+
+def _row_edge_notes(d: WheelData, flags: np.ndarray, margins: np.ndarray, tol: float) -> list[str]:
+    """Rows within ``tol`` of a validity edge at the optimum, each named with its load,
+    slip and the condition (a row the model already flags is :func:`_row_notes`'s)."""
+    holds = (flags[:, 0], ~flags[:, 2], ~flags[:, 3])
+    notes = []
+    for col, (code, formula) in enumerate(EDGE_MARGINS):
+        for i in np.flatnonzero(holds[col] & (margins[:, col] < tol)):
+            m = margins[i, col]
+            # Below 1e-10 the margin is the rounding of a difference of O(1) numbers.
+            shown = f"= {m:.2g}" if m >= 1e-10 else "< 1e-10, zero to rounding"
+            notes.append(
+                f"row {i} (load {d.load_N[i]:.4g} N, slip {d.slip[i]:.4g}) sits on the edge of "
+                f"{code} at the optimum (margin {formula} {shown}; tolerance {tol:g}): a "
+                f"small change of the parameters flags it ({jw.REASONS[code].label}); the minimum "
+                f"may be held there by that edge, where the linearised stderr is not reliable"
+            )
+    return notes
+
+
 def _edge_notes(prob: Problem, u_best, vec) -> list[str]:
     return [
         f"{nm} ran to the edge of its range ({vec[PARAM_NAMES.index(nm)]:.4g}): the data push it "
@@ -237,11 +272,13 @@ def _result(prob, d, final, agree, n_runs, sigma_q, estimated, options, model_op
     names = prob.params.names
     vec, _ = prob.params.from_u(u_best)
     r, Jp, y_model, flags = prob.residuals(vec)
+    margins = prob.evaluate(vec)[3]
     cost = 0.5 * float(r @ r)
     stderr, corr, cov, flagged, notes = identifiability(names, Jp, vec, prob.params.base, options)
-    notes += _edge_notes(prob, u_best, vec) + _row_notes(flags)
+    on_edge = _row_edge_notes(d, flags, margins, options.edge_tol)
+    notes += _edge_notes(prob, u_best, vec) + on_edge + _row_notes(flags)
     model, residuals, rms, sigma_out = _residual_summary(d, y_model, sigma_q)
-    if warn and (flagged or any("correlated" in x for x in notes)):
+    if warn and (flagged or on_edge or any("correlated" in x for x in notes)):
         warnings.warn("fit_soil: " + "; ".join(notes), IdentifiabilityWarning, stacklevel=3)
     m, p = prob.y.size, len(names)
     return FitResult(

@@ -37,9 +37,13 @@ def _soil_from_vector(vec: jax.Array) -> jw.Soil:
 def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
     """Per row: (DP, T, z), their gradients w.r.t. the soil vector, and validity flags.
 
-    Returns ``y`` (N, 3), ``J`` (N, 3, 9) and ``flags`` (N, 4): static_equilibrium,
-    dynamic_equilibrium, bottomed_out, eta_exceeds_one. Compiled once per row count, wheel
-    kind (rigid flag) and model options, whatever the data or the fitted subset.
+    Returns ``y`` (N, 3), ``J`` (N, 3, 9), ``flags`` (N, 4): static_equilibrium,
+    dynamic_equilibrium, bottomed_out, eta_exceeds_one, and ``margins`` (N, 3), the
+    dimensionless distances to the three edges with a smooth margin (≥ 0 where the
+    condition holds, as in :mod:`optimize._constraints`): (max_load − W)/W,
+    (h − δ_t)/h (1 for a rigid wheel) and 1 − η (1 where η is undefined). Compiled once
+    per row count, wheel kind (rigid flag) and model options, whatever the data or the
+    fitted subset.
     """
 
     def row(w, W_i, s_i):
@@ -49,11 +53,19 @@ def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
             flags = jnp.stack(
                 [v.static_equilibrium, v.dynamic_equilibrium, v.bottomed_out, v.eta_exceeds_one]
             )
-            return jnp.stack([getattr(p, MODEL_FIELD[q]) for q in FIT_QUANTITIES]), flags
+            one = jnp.ones_like(W_i)
+            margins = jnp.stack(
+                [
+                    (p.static.max_load - W_i) / W_i,
+                    one if w.rigid else (w.h - p.static.delta_t) / w.h,
+                    jnp.where(jnp.isfinite(p.eta), 1.0 - p.eta, one),
+                ]
+            )
+            return jnp.stack([getattr(p, MODEL_FIELD[q]) for q in FIT_QUANTITIES]), (flags, margins)
 
-        y, vjp, flags = jax.vjp(f, soil_vec, has_aux=True)
+        y, vjp, (flags, margins) = jax.vjp(f, soil_vec, has_aux=True)
         (J,) = jax.vmap(vjp)(jnp.eye(3, dtype=y.dtype))
-        return y, J, flags
+        return y, J, flags, margins
 
     return jax.vmap(row)(wheel, W, slip)
 
@@ -138,10 +150,11 @@ class Problem:
         return self.params.cols
 
     def evaluate(self, vec: np.ndarray):
-        """Model outputs (n, 3), d outputs / d fitted physical params (n, 3, p), flags (n, 4)."""
+        """Model outputs (n, 3), d outputs / d fitted physical params (n, 3, p), flags (n, 4)
+        and edge margins (n, 3) (see :func:`_outputs_and_jacobian`)."""
         self.n_evals += 1
         dtype = jnp.result_type(float)
-        y, J, flags = _outputs_and_jacobian(
+        y, J, flags, margins = _outputs_and_jacobian(
             jnp.asarray(vec, dtype),
             self.wheel,
             jnp.asarray(self.W, dtype),
@@ -151,11 +164,11 @@ class Problem:
         n = self.n
         y = np.asarray(y, np.float64)[:n]
         J = np.asarray(J, np.float64)[:n][:, :, self.cols]
-        return y, J, np.asarray(flags)[:n]
+        return y, J, np.asarray(flags)[:n], np.asarray(margins, np.float64)[:n]
 
     def residuals(self, vec: np.ndarray):
         """Weighted residuals r (m,), their Jacobian w.r.t. fitted physical params (m, p)."""
-        y, J, flags = self.evaluate(vec)
+        y, J, flags, _ = self.evaluate(vec)
         model = y[self.obs_row, self.obs_q]
         r = (model - self.y) / self.scale
         Jr = J[self.obs_row, self.obs_q, :] / self.scale[:, None]

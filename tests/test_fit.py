@@ -288,7 +288,7 @@ def test_jacobian_matches_finite_differences(flex):
     vec = np.asarray([float(np.asarray(getattr(soil, n))) for n in PARAM_NAMES])
     rw = _row_wheels([wheel], [16], 16)
     opts = jw.ModelOptions()
-    y, J, _ = _outputs_and_jacobian(vec, rw, data.load_N, data.slip, opts)
+    y, J, *_ = _outputs_and_jacobian(vec, rw, data.load_N, data.slip, opts)
     J = np.asarray(J)
     for i, name in enumerate(PARAM_NAMES):
         h = 1e-6 * max(abs(vec[i]), 1e-3)
