@@ -42,6 +42,10 @@ One count was changed by hand since, the optimiser's ``evaluations`` (284 and 60
 ascent's value-and-gradient program, so their lanes count as two evaluations each, and
 the bisection runs ``n_starts`` lanes instead of 2·``n_starts``. Every other number of
 those files is still commit 5d45d48's.
+
+``fit.json``'s ``warnings`` gained one entry when the fit began to name rows on a validity
+edge at the optimum (row 14, W = 26.1 N, on the edge of static equilibrium): the
+command above, rerun, changed no other field of the file.
 """
 
 from __future__ import annotations
