@@ -9,6 +9,19 @@ with a_0 alone, a_0 = |a_1| + (1 − 2|a_1|)·σ(u).
 
 The forward map is written once in ``jnp`` (one logistic, :func:`jax.nn.sigmoid`); its
 Jacobian G = d(fitted physical)/du comes from :func:`jax.jacfwd`.
+
+Every u maps inside the parameter's valid range (:data:`jaxwheel.PARAMETER_RANGES`), in
+floating point too. In float64 σ(u) rounds to exactly 1 for u ≳ 37 and to 0 for
+u ≲ −709 (17 and −88 in float32), tanh(u) to ±1 for |u| ≳ 19 (10), which would put φ on 0
+or π/2 and n on 3, outside their open ranges (a Gauss–Newton step on a parameter pushed
+against its bound can jump that far: the model is flat there). So the logistic
+fraction σ(u) is held in [δ, 1 − δ] and tanh(u) in [−(1 − δ), 1 − δ], δ = 4 ε of the
+dtype (8.9e-16 in float64), and a log coordinate in [−L, L],
+L = min(700, 0.99 |ln(smallest normal)|) (86.5 in float32), so that e^u stays a
+positive normal number (XLA's CPU code flushes subnormals to zero) and finite.
+Beyond those points the map is flat (zero derivative): an optimiser step that overshoots
+lands on the edge of the range, which :meth:`ParamMap.edge_fractions` reports, never
+outside it.
 """
 
 from __future__ import annotations
@@ -50,14 +63,26 @@ def _logit(t: float) -> float:
     return math.log(t / (1 - t))
 
 
+def _margins(dtype) -> tuple[float, float]:
+    """(δ, L) of the module docstring for ``dtype``: the saturating maps' fraction kept
+    clear of each end, and the largest |u| of a log coordinate."""
+    fi = jnp.finfo(dtype)
+    return 4.0 * float(fi.eps), min(700.0, -0.99 * math.log(float(fi.tiny)))
+
+
 def _physical(u: jax.Array, base: jax.Array, names: tuple[str, ...]) -> jax.Array:
-    """The physical soil vector (9,) at coordinates u of the fitted ``names``."""
-    sig = jax.nn.sigmoid
+    """The physical soil vector (9,) at coordinates u of the fitted ``names``, inside
+    every parameter's valid range (the clips of the module docstring)."""
+    delta, big = _margins(u.dtype)
+
+    def sig(x):
+        return jnp.clip(jax.nn.sigmoid(x), delta, 1.0 - delta)
+
     vec = base
     pos = {n: k for k, n in enumerate(names)}
     for k, name in enumerate(names):
         if name in _LOG:  # a wild trial step is clipped: the model rejects it
-            vec = vec.at[_IDX[name]].set(jnp.exp(jnp.clip(u[k], -700.0, 700.0)))
+            vec = vec.at[_IDX[name]].set(jnp.exp(jnp.clip(u[k], -big, big)))
         elif name in _INTERVAL:
             lo, hi = _INTERVAL[name]
             vec = vec.at[_IDX[name]].set(lo + (hi - lo) * sig(u[k]))
@@ -66,7 +91,8 @@ def _physical(u: jax.Array, base: jax.Array, names: tuple[str, ...]) -> jax.Arra
         vec = vec.at[_IDX["a_0"]].set((lo_ + hi_) / 2).at[_IDX["a_1"]].set((hi_ - lo_) / 2)
     elif "a_1" in pos:
         a_0 = base[_IDX["a_0"]]
-        vec = vec.at[_IDX["a_1"]].set(jnp.minimum(a_0, 1 - a_0) * jnp.tanh(u[pos["a_1"]]))
+        t = jnp.clip(jnp.tanh(u[pos["a_1"]]), delta - 1.0, 1.0 - delta)
+        vec = vec.at[_IDX["a_1"]].set(jnp.minimum(a_0, 1 - a_0) * t)
     elif "a_0" in pos:
         a1 = jnp.abs(base[_IDX["a_1"]])
         vec = vec.at[_IDX["a_0"]].set(a1 + (1 - 2 * a1) * sig(u[pos["a_0"]]))

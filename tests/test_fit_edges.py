@@ -1,4 +1,5 @@
-"""The 2-D fit at the edges: rows on a validity edge at the optimum are named.
+"""The 2-D fit at the edges: rows on a validity edge at the optimum are named, and the
+parameter map keeps every parameter inside its valid range.
 
 The CMU rigid-wheel fit (tests/golden/fit.json, docs/fitting.md) ends with the row at
 W = 26.1 N, s = 0.5 on the edge of static equilibrium: the fitted soil carries at most
@@ -11,13 +12,23 @@ its static equilibrium when k_phi is lowered by 1e-6 relative.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
-from jaxwheel.optimize import FitOptions, IdentifiabilityWarning, WheelData, fit_soil, read_csv
+from jaxwheel.optimize import (
+    FitOptions,
+    IdentifiabilityWarning,
+    WheelData,
+    fit_soil,
+    read_csv,
+    synthetic_data,
+)
 from jaxwheel.optimize._fit import _row_edge_notes
+from jaxwheel.optimize._param_maps import PARAM_NAMES, ParamMap, _physical_and_jacobian
 
 import jaxwheel as jw
 
@@ -81,3 +92,39 @@ def test_edge_notes_per_condition_and_tolerance():
     assert "(max_load - W)/W = 0.0002; tolerance 0.001" in notes[0]
     assert notes[1].startswith("row 1 (load 20 N, slip 0.2) sits on the edge of bottomed_out")
     assert _row_edge_notes(data, flags, margins, 3e-3)[-1].startswith("row 2 (load 30 N, slip 0.3)")
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@pytest.mark.parametrize(
+    "names", [PARAM_NAMES, ("phi", "n", "lam", "a_1"), ("k", "a_0"), ("k_c", "k_phi", "c")]
+)
+def test_parameter_map_stays_in_range(names, dtype):
+    """Every coordinate, however far out, maps to a soil that ``jw.Soil`` accepts, with a
+    finite Jacobian: a saturated logistic (σ(−800) = 0 gave φ = 0.0, σ(40) = 1 gave
+    n = 3.0 in float64) lands δ inside the open range instead."""
+    base = np.asarray([float(np.asarray(getattr(jw.paper_soil(), n))) for n in PARAM_NAMES])
+    pmap = ParamMap(tuple(names), base)
+    for far in (-1e4, -800.0, -40.0, -20.0, 0.0, 20.0, 40.0, 800.0, 1e4):
+        for sign in (1.0, -1.0):
+            u = far * np.where(np.arange(len(names)) % 2, -sign, sign)
+            vec, G = _physical_and_jacobian(jnp.asarray(u, dtype), jnp.asarray(base, dtype), pmap.names)
+            assert np.all(np.isfinite(np.asarray(G))), (far, sign)
+            jw.Soil(**{n: float(v) for n, v in zip(PARAM_NAMES, np.asarray(vec), strict=True)})
+
+
+def test_fit_driven_to_phi_zero_ends_with_a_result():
+    """Drawbar pull 7 N below what any φ > 0 gives: the Gauss–Newton step from φ = 0.02
+    overshoots to u ≈ −10³, where σ(u) = 0 put φ on 0.0 and the fit stopped with
+    "Soil.phi = 0.0 rad is outside the valid range" (measured before the map was bounded).
+    Now it ends on the edge of φ's range, says so, and returns a valid soil."""
+    soil = jw.paper_soil().replace(phi=0.02)
+    wheel = jw.Wheel.rigid_wheel(D=0.2, b=0.1)
+    slips = np.array([-0.6, -0.3, -0.1, 0.05, 0.2, 0.4, 0.6, 0.9])
+    d0 = synthetic_data(soil, wheel, [49.05], slips, quantities=("drawbar_N",))
+    data = dataclasses.replace(d0, values={"drawbar_N": d0.values["drawbar_N"] - 7.0}, sigma={})
+    with pytest.warns(IdentifiabilityWarning, match="phi"):
+        fit = fit_soil(data, wheel, soil, params=("phi",), options=FitOptions(n_starts=1, adam_steps=0))
+    assert 0.0 < fit.params["phi"] < 1e-12
+    assert any(w.startswith("phi ran to the edge of its range") for w in fit.warnings), fit.warnings
+    fit.soil.validate()
+    assert np.isfinite(fit.cost) and all(np.isfinite(fit.model["drawbar_N"]))
