@@ -11,10 +11,11 @@
         --params k_phi n c phi k a_0 a_1 --set k_c=0 phi=29 --braking-model kinematic \
         --starts 2 --json fit.json --quiet
     jaxwheel fit tests/golden/synthetic_flex.csv --D 0.2 --b 0.1 --pressure 10000 \
-        --params k_c k_phi a_1 --starts 2 --json fit_synthetic.json --quiet
+        --params k_c k_phi a_1 --readings paper --starts 2 --json fit_synthetic.json --quiet
 
 (``synthetic_flex.csv``: ``optimize.synthetic_data`` of the paper soil, P_w = 10 kPa at 60
-and 80 N, 8 slips −0.6…0.8, DP, T and z with 2 % seeded noise, written by that commit.)
+and 80 N, 8 slips −0.6…0.8, DP, T and z with 2 % seeded noise, written by that commit
+under ``synthetic_data``'s readings, the paper's: so its fit names ``--readings paper``.)
 
 Every number must agree to 1e-12 relative (text between numbers exactly), except the
 wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
@@ -42,6 +43,10 @@ One count was changed by hand since, the optimiser's ``evaluations`` (284 and 60
 ascent's value-and-gradient program, so their lanes count as two evaluations each, and
 the bisection runs ``n_starts`` lanes instead of 2·``n_starts``. Every other number of
 those files is still commit 5d45d48's.
+
+``fit_synthetic.json`` was regenerated once more when its command named ``--readings
+paper``, the readings its data were made with (cost 117.611 -> 27.7953, the value it had
+before the consistent default).
 
 ``fit.json``'s ``warnings`` gained one entry when the fit began to name rows on a validity
 edge at the optimum (row 14, W = 26.1 N, on the edge of static equilibrium): the
@@ -169,6 +174,7 @@ def test_cmu_fit_json_unchanged(tmp_path):
 def test_synthetic_fit_json_unchanged(tmp_path):
     out = tmp_path / "fit_synthetic.json"
     argv = ["fit", str(GOLDEN / "synthetic_flex.csv"), "--D", "0.2", "--b", "0.1", "--pressure", "10000"]
-    argv += ["--params", "k_c", "k_phi", "a_1", "--starts", "2", "--json", str(out), "--quiet"]
+    argv += ["--params", "k_c", "k_phi", "a_1", "--readings", "paper"]  # the readings of its data
+    argv += ["--starts", "2", "--json", str(out), "--quiet"]
     _run(argv)
     _compare_fit_json(json.loads(out.read_text()), json.loads((GOLDEN / "fit_synthetic.json").read_text()))
