@@ -332,9 +332,7 @@ def test_gradients_finite_on_valid_results(designs):
     included (its NaN-safe square root: ``test_gradient_at_zero_rebound_is_finite``)."""
     soil, wheel, load, slip = _batch(designs, rigid=False)
     (value, keep), grads = _value_and_grad(soil, wheel, load, jnp.asarray(slip))
-    # b = D exactly gives NaN gradients in D and b: a known fault, pinned by
-    # test_gradients_at_b_equal_to_D (strict xfail); every other valid lane is checked.
-    keep = np.asarray(keep) & ~np.isclose(np.asarray(wheel.b), np.asarray(wheel.D), rtol=1e-12, atol=0)
+    keep = np.asarray(keep)
     assert np.isfinite(float(value)) and keep.sum() >= 4
     for path, g in jax.tree_util.tree_leaves_with_path(grads):
         # Fields left at their scalar default (the 3-D soil fields, grouser_height) get one
@@ -673,11 +671,10 @@ def test_braking_quadrature_resolves_the_shear_reversal():
     assert Fz == pytest.approx(W, rel=1e-6)  # 3e-7 (split at θ_j); once 5e-3
 
 
-@pytest.mark.xfail(strict=True, reason="known fault: at b = D exactly the gradients in D and b are NaN")
 def test_gradients_at_b_equal_to_D():
     """A valid flexible lane with b = D (the edge of b/D ≤ 1, found by the property test
-    above): DP, T, z, R and η have finite values, but their gradients in D and b are NaN
-    (b/D = 0.5 on the same lane gives finite ones). Not yet located in the library."""
+    above): the gradients in D and b are finite. They were NaN: the static scan's kink
+    angle arcsin(b/D) has an infinite derivative at b/D = 1 (``static.kink_angle``)."""
     soil_kw = dict(
         k_phi=1e5, a_1=0.0535, k=0.0297, n=1.52, k_c=2.00001, c=40173.0, a_0=0.459, lam=0.3, phi=0.633
     )
@@ -685,4 +682,19 @@ def test_gradients_at_b_equal_to_D():
     soil, wheel, load, slip = _batch([{**lane, "slip": s} for s in (0.02, 0.3)], rigid=False)
     (value, keep), grads = _value_and_grad(soil, wheel, load, jnp.asarray(slip))
     assert np.all(np.asarray(keep)) and np.isfinite(float(value))
-    assert np.all(np.isfinite(np.asarray(grads[1].D))) and np.all(np.isfinite(np.asarray(grads[1].b)))
+    g_D, g_b = np.asarray(grads[1].D), np.asarray(grads[1].b)
+    assert np.all(np.isfinite(g_D)) and np.all(np.isfinite(g_b))
+    # Against one-sided differences from inside b/D ≤ 1 (D up, b down), per lane.
+    h = 1e-6 * lane["D"]
+    f0 = np.asarray(_dp_lanes(soil, wheel, load, slip))
+    fd_D = (np.asarray(_dp_lanes(soil, wheel.replace(D=wheel.D + h), load, slip)) - f0) / h
+    fd_b = (f0 - np.asarray(_dp_lanes(soil, wheel.replace(b=wheel.b - h), load, slip))) / h
+    np.testing.assert_allclose(g_D, fd_D, rtol=1e-4, atol=1e-6 * np.max(np.abs(fd_D)))
+    np.testing.assert_allclose(g_b, fd_b, rtol=1e-4, atol=1e-6 * np.max(np.abs(fd_b)))
+
+
+def _dp_lanes(soil, wheel, load, slip):
+    """``_dp_objective``'s summand per lane (its gradient in a per-lane field is this
+    lane's derivative)."""
+    p = jw.performance(soil, wheel, load, slip)
+    return p.DP + p.T + 100.0 * p.z + p.R + jnp.where(slip >= 0, p.eta, 0.0)

@@ -156,9 +156,15 @@ def kink_angle(wheel: Wheel) -> jax.Array:
     """θ_t at which l_t = b (eq 4 switches from L = l_t to L = b): F_z0 has a kink there.
 
     Clipped to [0.5°, 90°]; it splits the static scan so that the kink is a scan point.
+    For b ≥ D there is no kink below 90° (l_t ≤ D ≤ b): the angle is 90°, with zero
+    derivative. arcsin'(1) is infinite, so at b = D the arcsin branch is moved off 1
+    before the select (the double ``where`` of :mod:`jaxwheel._numerics.safe`); else
+    0 × ∞ made the gradients in D and b NaN there.
     """
-    ratio = jnp.clip(wheel.b / wheel.D, 0.0, 1.0)
-    return jnp.clip(jnp.arcsin(ratio), RIGID_CUT_RAD, np.pi / 2)
+    ratio = wheel.b / wheel.D
+    below = ratio < 1.0
+    angle = jnp.where(below, jnp.arcsin(jnp.where(below, ratio, 0.0)), np.pi / 2)
+    return jnp.clip(angle, RIGID_CUT_RAD, np.pi / 2)
 
 
 def _brackets(wheel: Wheel, dtype):
