@@ -40,8 +40,8 @@ def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
     Returns ``y`` (N, 3), ``J`` (N, 3, 9), ``flags`` (N, 4): static_equilibrium,
     dynamic_equilibrium, bottomed_out, eta_exceeds_one, and ``margins`` (N, 3), the
     dimensionless distances to the three edges with a smooth margin (≥ 0 where the
-    condition holds, as in :mod:`optimize._constraints`): (max_load − W)/W,
-    (h − δ_t)/h (1 for a rigid wheel) and 1 − η (1 where η is undefined). Compiled once
+    condition holds, as in :mod:`optimize._constraints`): (max_load − W)/W (1 under
+    RFT), (h − δ_t)/h (1 for a rigid wheel) and 1 − η (1 where η is undefined). Compiled once
     per row count, wheel kind (rigid flag) and model options, whatever the data or the
     fitted subset.
     """
@@ -54,9 +54,11 @@ def _outputs_and_jacobian(soil_vec, wheel, W, slip, options):
                 [v.static_equilibrium, v.dynamic_equilibrium, v.bottomed_out, v.eta_exceeds_one]
             )
             one = jnp.ones_like(W_i)
+            # RFT has no Bekker static limit (its lanes are statically feasible by definition).
+            static_margin = one if options.stress == "rft" else (p.static.max_load - W_i) / W_i
             margins = jnp.stack(
                 [
-                    (p.static.max_load - W_i) / W_i,
+                    static_margin,
                     one if w.rigid else (w.h - p.static.delta_t) / w.h,
                     jnp.where(jnp.isfinite(p.eta), 1.0 - p.eta, one),
                 ]
