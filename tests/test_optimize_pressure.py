@@ -306,8 +306,9 @@ def test_search_through_the_program_store_equals_the_direct_search(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "JAXWHEEL_NO_CACHE"}
     env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
     env["PYTHONPATH"] = str(Path(__file__).parents[1])
+    # No time limit: a cold run's time depends on the machine's load, the outcome must not.
     out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
-                         timeout=600, cwd=str(tmp_path))  # fmt: skip
+                         cwd=str(tmp_path))  # fmt: skip
     assert out.returncode == 0, out.stderr[-2000:]
     P_w, objective, evaluations, valid = json.loads(out.stdout.strip().splitlines()[-1])
     res = optimal_pressure(jw.paper_soil(), jw.paper_wheel(5000.0), jw.Load(49.05), EtaAtSlip(0.2), BOUNDS,

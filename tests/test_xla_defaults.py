@@ -65,8 +65,7 @@ def test_references_hold_at_xla_default_optimisation():
     env["JAXWHEEL_TEST_FULL_OPT"] = "1"
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env.pop("JAX_COMPILATION_CACHE_DIR", None)
-    proc = subprocess.run(
-        [sys.executable, "-c", SCRIPT], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300
-    )
+    # No time limit: the run takes 30-80 s quiet and longer under load; the outcome must not.
+    proc = subprocess.run([sys.executable, "-c", SCRIPT], cwd=ROOT, env=env, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stdout.startswith("worst "), proc.stdout
