@@ -43,6 +43,8 @@ import jaxwheel as jw  # noqa: E402
 
 
 def pytest_configure(config):
+    if os.environ.get(COMPILE_LOG_ENV):
+        jax.monitoring.register_event_duration_secs_listener(_on_duration)
     if TEST_JIT_CACHE_ENV not in os.environ:  # the controller (or a run without xdist)
         os.environ[TEST_JIT_CACHE_ENV] = tempfile.mkdtemp(prefix="jaxwheel-test-jit-")
         config._jaxwheel_jit_cache_owner = True
@@ -93,6 +95,73 @@ HEAVY_FIRST = (
 )
 
 
+#: Opt-in compile accounting: JAXWHEEL_TEST_COMPILE_LOG=<file> appends one JSON line per
+#: test file (per worker) with its XLA compilations (jax.monitoring's backend-compile
+#: events less the persistent-cache hits), their seconds, the cache hits, the tracing
+#: and lowering seconds and the file's wall time. The counts do not depend on the
+#: machine's load, the seconds do. Compilations in subprocesses are not counted.
+COMPILE_LOG_ENV = "JAXWHEEL_TEST_COMPILE_LOG"
+_COMPILE_EVENTS = {
+    "/jax/core/compile/backend_compile_duration": "backend",
+    "/jax/compilation_cache/cache_retrieval_time_sec": "cache_hit",
+    "/jax/core/compile/jaxpr_trace_duration": "trace",
+    "/jax/core/compile/jaxpr_to_mlir_module_duration": "lower",
+}
+_compile_totals: dict[str, list[float]] = {k: [0, 0.0] for k in _COMPILE_EVENTS.values()}
+_compile_per_file: dict[str, dict[str, float]] = {}
+
+
+_compile_programs: list[tuple[str, str, float]] = []  # (event key, program name, seconds)
+
+
+def _on_duration(event, duration, **kwargs):
+    key = _COMPILE_EVENTS.get(event)
+    if key is not None:
+        _compile_totals[key][0] += 1
+        _compile_totals[key][1] += duration
+        _compile_programs.append((key, str(kwargs.get("fun_name", "?")), duration))
+
+
+def _compile_snapshot():
+    return {k: tuple(v) for k, v in _compile_totals.items()}
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    if COMPILE_LOG_ENV not in os.environ:
+        yield
+        return
+    import time
+
+    before, start, first = _compile_snapshot(), time.perf_counter(), len(_compile_programs)
+    yield
+    after, row = _compile_snapshot(), _compile_per_file.setdefault(item.path.name, {"tests": 0})
+    programs = row.setdefault("programs", {})
+    for key, name, secs in _compile_programs[first:]:
+        if key in ("backend", "trace"):
+            n, total = programs.get(f"{key} {name}", (0, 0.0))
+            programs[f"{key} {name}"] = (n + 1, total + secs)
+    row["tests"] += 1
+    row["wall_s"] = row.get("wall_s", 0.0) + time.perf_counter() - start
+    for key in _COMPILE_EVENTS.values():
+        row[f"{key}_n"] = row.get(f"{key}_n", 0) + after[key][0] - before[key][0]
+        row[f"{key}_s"] = row.get(f"{key}_s", 0.0) + after[key][1] - before[key][1]
+
+
+def pytest_sessionfinish(session):
+    path = os.environ.get(COMPILE_LOG_ENV)
+    if not path or not _compile_per_file:
+        return
+    import json
+
+    with open(path, "a") as f:
+        for name, row in _compile_per_file.items():
+            row["compiles"] = row["backend_n"] - row["cache_hit_n"]
+            top = sorted(row.pop("programs").items(), key=lambda kv: -kv[1][1])[:12]
+            out = {"file": name, **{k: round(v, 3) for k, v in row.items()}}
+            f.write(json.dumps({**out, "top": [[k, n, round(v, 2)] for k, (n, v) in top]}) + "\n")
+
+
 def pytest_collection_modifyitems(session, config, items):
     rank = {name: i for i, name in enumerate(HEAVY_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: in-file order kept
@@ -129,16 +198,39 @@ def deg(x: float) -> float:
     return math.radians(x)
 
 
+#: Resident memory (GiB) of a worker above which its compiled programs are dropped after a
+#: module (_release_compiled_programs). JAXWHEEL_TEST_RELEASE_GIB overrides it (0: after
+#: every module).
+RELEASE_GIB = float(os.environ.get("JAXWHEEL_TEST_RELEASE_GIB", "3"))
+
+
+def _resident_gib() -> float:
+    """This process's resident memory now (Linux /proc; elsewhere +inf: always release)."""
+    try:
+        with open("/proc/self/statm") as f:
+            pages = int(f.read().split()[1])
+    except (OSError, IndexError, ValueError):
+        return math.inf
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**30
+
+
 @pytest.fixture(autouse=True, scope="module")
 def _release_compiled_programs():
-    """Drop JAX's compiled programs after each test module.
+    """Drop JAX's compiled programs after a test module once this worker holds more than
+    RELEASE_GIB of memory.
 
-    Functions shared within a module stay compiled for its tests; across modules the
-    suite compiles several hundred large programs (3-D forces, Hessians, property
-    batches), and holding all of them made XLA abort while compiling late in a full run
-    on this 2-core, 24 GiB machine (each module alone passes).
+    Functions shared within a module stay compiled for its tests, and the library's own
+    jitted functions (jw.performance, jw.sweep, ...) stay compiled for later modules
+    while memory allows: dropped, each is traced and lowered again by the next module
+    that calls it (its executable is read back from the suite's persistent cache).
+    Across modules the suite compiles several hundred large programs (3-D forces,
+    Hessians, property batches), and holding all of them made XLA abort while compiling
+    late in a full run on this 2-core, 24 GiB machine (each module alone passes): past
+    the bound they are dropped.
     """
     yield
+    if _resident_gib() <= RELEASE_GIB:
+        return
     import gc
 
     jax.clear_caches()
