@@ -9,6 +9,9 @@ compiled objective program (η at a slip, two starts).
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import io
 import itertools
 import json
 
@@ -25,18 +28,31 @@ BOX = {"P_w": (1500.0, 20000.0), "D": (0.15, 0.3), "b": (0.06, 0.16)}
 FLAGS = {"P_w": "P_w", "D": "D", "b": "b"}
 
 
-def _grid_best(fields: tuple[str, ...], n: int) -> float:
-    """The best admissible η(0.2) on an n-point log grid per field (the others at the
-    paper wheel's values)."""
-    axes = [np.geomspace(*BOX[f], n) for f in fields]
-    pts = np.array(list(itertools.product(*axes)))
-    wheel = jw.paper_wheel(5000.0).replace(**{f: pts[:, i] for i, f in enumerate(fields)})
-    p = jw.performance(SOIL, wheel, LOAD, 0.2, CONSISTENT)
-    ok = np.asarray(p.valid) & np.isfinite(np.asarray(p.eta))
-    return float(np.max(np.where(ok, np.asarray(p.eta), -np.inf)))
+#: The brute-force grids: n log-spaced points per varied field, the others at the paper
+#: wheel's values.
+GRIDS = {("P_w", "b"): 40, ("P_w", "D", "b"): 14}
 
 
-def _design(fields, tmp_path, capsys, extra=()):
+@functools.cache
+def _grid_best() -> dict[tuple[str, ...], float]:
+    """The best admissible η(0.2) on each grid of GRIDS, all grids in one
+    :func:`jaxwheel.performance` call (one compiled program)."""
+    wheels = []
+    for fields, n in GRIDS.items():
+        axes = [np.geomspace(*BOX[f], n) for f in fields]
+        pts = np.array(list(itertools.product(*axes)))
+        full = {f: np.full(len(pts), float(getattr(jw.paper_wheel(5000.0), f))) for f in BOX}
+        full.update({f: pts[:, i] for i, f in enumerate(fields)})
+        wheels.append(full)
+    sizes = [len(w["P_w"]) for w in wheels]
+    stacked = {f: np.concatenate([w[f] for w in wheels]) for f in BOX}
+    p = jw.performance(SOIL, jw.paper_wheel(5000.0).replace(**stacked), LOAD, 0.2, CONSISTENT)
+    eta = np.where(np.asarray(p.valid) & np.isfinite(np.asarray(p.eta)), np.asarray(p.eta), -np.inf)
+    parts = np.split(eta, np.cumsum(sizes)[:-1])
+    return {fields: float(np.max(part)) for fields, part in zip(GRIDS, parts, strict=True)}
+
+
+def _design(fields, tmp_path, extra=()):
     out = tmp_path / "design.json"
     vary = [f"{f}={BOX[f][0]}:{BOX[f][1]}" for f in fields]
     argv = [
@@ -52,16 +68,28 @@ def _design(fields, tmp_path, capsys, extra=()):
         str(out),
         *extra,
     ]
-    code = cli.main(argv)
-    text, err = capsys.readouterr()
-    assert code == 0, err
-    return json.loads(out.read_text()), text
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text):
+        assert cli.main(argv) == 0, argv
+    return json.loads(out.read_text()), text.getvalue()
 
 
-@pytest.mark.parametrize(("fields", "n"), [(("P_w", "b"), 40), (("P_w", "D", "b"), 14)])
-def test_design_reaches_the_brute_force_grid(fields, n, tmp_path, capsys):
-    record, text = _design(fields, tmp_path, capsys)
-    best = _grid_best(fields, n)
+@pytest.fixture(scope="module")
+def designs(tmp_path_factory):
+    """One `jaxwheel design` run per set of varied fields: (record, printed text, folder);
+    the (P_w, b) run also writes its plot."""
+    out = {}
+    for fields in GRIDS:
+        tmp = tmp_path_factory.mktemp("design")
+        extra = ["--plot", str(tmp / "design.png"), "--plot-points", "6"] if len(fields) == 2 else []
+        out[fields] = (*_design(fields, tmp, extra), tmp)
+    return out
+
+
+@pytest.mark.parametrize("fields", list(GRIDS))
+def test_design_reaches_the_brute_force_grid(fields, designs):
+    record, text, _ = designs[fields]
+    best = _grid_best()[fields]
     assert record["valid"] and record["quantity"] == "eta"
     assert record["eta"] >= 0.99 * best, (record["eta"], best)
     # the optimum is the design it reports: the public API at its wheel record agrees
@@ -75,12 +103,11 @@ def test_design_reaches_the_brute_force_grid(fields, n, tmp_path, capsys):
     assert "readings consistent (torque tread, braking kinematic)" in text
 
 
-def test_design_json_is_a_wheel_for_sweep_and_the_plot(tmp_path, capsys):
-    png = tmp_path / "design.png"
-    record, text = _design(("P_w", "b"), tmp_path, capsys, ["--plot", str(png), "--plot-points", "6"])
-    assert record["schema"] == "jaxwheel-optimum/2" and png.stat().st_size > 10_000
+def test_design_json_is_a_wheel_for_sweep_and_the_plot(designs, tmp_path, capsys):
+    record, text, folder = designs[("P_w", "b")]
+    assert record["schema"] == "jaxwheel-optimum/2" and (folder / "design.png").stat().st_size > 10_000
     assert set(record["centre"]) == {"design", "eta", "admissible", "violated"}
-    cli.main(["sweep", "--wheel", str(tmp_path / "design.json"), "--slips", "0.2", "--no-rover-figures",
+    cli.main(["sweep", "--wheel", str(folder / "design.json"), "--slips", "0.2", "--no-rover-figures",
               "--json", str(tmp_path / "sweep.json")])  # fmt: skip
     capsys.readouterr()
     sweep = json.loads((tmp_path / "sweep.json").read_text())
