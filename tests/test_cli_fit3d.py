@@ -1,6 +1,7 @@
 """``jaxwheel fit --model 3d`` → ``jaxwheel predict --fit`` end to end on a slice of the
-CMU smooth-wheel data, and the bad inputs of both: one error line, exit status 2,
-nothing written. The fit's printed table and warnings are its JSON record's."""
+CMU smooth-wheel data (a grousered wheel: its record carries the grousers, and predict
+rebuilds it), and the bad inputs of both: one error line, exit status 2, nothing written.
+The fit's printed table and warnings are its JSON record's."""
 
 from __future__ import annotations
 
@@ -48,15 +49,22 @@ def cmu_slice(tmp_path_factory) -> Path:
     return path
 
 
+#: The wheel of the module's one fit: the CMU wheel with 20 grousers of 5 mm (the smooth
+#: wheel's 3-D fit is tests/test_fit3d.py's; one fit here keeps the module to one compiled
+#: fit program).
+GROUSERS = {"grouser_height": 0.005, "grouser_count": 20}
+GROUSER_ARGS = ["--grousers", "20", "--grouser-height", "0.005"]
+
+
 @pytest.fixture(scope="module")
 def fit_run(cmu_slice, tmp_path_factory) -> tuple[Path, str]:
-    """The 3-D fit of the slice (3 steps): its JSON path and what it printed."""
+    """The 3-D fit of the slice (3 steps) with a grousered wheel: its JSON path and what it
+    printed."""
     out = tmp_path_factory.mktemp("fit") / "fit3d.json"
     text = io.StringIO()
+    argv = ["fit", str(cmu_slice), "--model", "3d", *WHEEL_ARGS, *GROUSER_ARGS, "--steps", "3"]
     with contextlib.redirect_stdout(text):
-        code = cli.main(
-            ["fit", str(cmu_slice), "--model", "3d", *WHEEL_ARGS, "--steps", "3", "--json", str(out)]
-        )
+        code = cli.main([*argv, "--json", str(out)])
     assert code == 0
     return out, text.getvalue()
 
@@ -99,9 +107,11 @@ def test_fit_3d_json_then_predict(cmu_slice, fit_json, tmp_path, capsys):
     assert (
         record["model_options"]["lateral"] == "ishigami" and record["model_options"]["braking"] == "kinematic"
     )
-    # Every wheel field, the grouser ones (none here) included, so predict rebuilds the wheel.
-    smooth = {"grouser_height": 0.0, "grouser_count": 0}
-    assert record["wheel"] == {"D": 0.116, "b": 0.05, "rigid": True, **smooth}
+    # Every wheel field, the grousers included (--grousers/--grouser-height), so predict
+    # rebuilds the same wheel.
+    assert record["wheel"] == {"D": 0.116, "b": 0.05, "rigid": True, **GROUSERS}
+    rebuilt = opt.fitted_model(record).wheel
+    assert float(rebuilt.grouser_height) == 0.005 and rebuilt.grouser_count == 20
     out = tmp_path / "predict.json"
     code, stdout, err = _main(["predict", cmu_slice, "--fit", fit_json, "--json", out], capsys)
     assert code == 0, err
@@ -178,20 +188,6 @@ def test_predict_a_2d_fit_on_3d_rows_is_refused(cmu_slice, fit_json, tmp_path, c
     code, _, err = _main(["predict", cmu_slice, "--fit", two_d, "--json", out], capsys)
     assert code == 2 and not out.exists()
     _one_error_line(err, "fit of the 2-D model")
-
-
-def test_fit_3d_with_grousers_records_them(cmu_slice, tmp_path, capsys):
-    """--grousers/--grouser-height build the grousered wheel; its record carries them, so
-    `predict --fit` rebuilds the same wheel."""
-    out = tmp_path / "g.json"
-    argv = ["fit", cmu_slice, "--model", "3d", "--D", "0.116", "--b", "0.05", "--rigid"]
-    argv += ["--grousers", "20", "--grouser-height", "0.005", "--steps", "2", "--json", out]
-    code, _, err = _main(argv, capsys)
-    assert code == 0, err
-    wheel = json.loads(out.read_text())["wheel"]
-    assert wheel["grouser_height"] == 0.005 and wheel["grouser_count"] == 20
-    rebuilt = opt.fitted_model(json.loads(out.read_text())).wheel
-    assert float(rebuilt.grouser_height) == 0.005 and rebuilt.grouser_count == 20
 
 
 @pytest.mark.parametrize(
