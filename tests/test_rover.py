@@ -97,12 +97,12 @@ def test_steepest_slope_is_the_limit_of_the_public_sweep(slopes):
     assert slopes[0] > slopes[1]
 
 
-def test_a_hand_computed_slope_limit():
-    """If the best drawbar over slips were a fixed fraction μ of W, tan θ* = μ. For this
-    wheel DP_max/W varies with W, so the check is the fixed point itself: with μ(θ) the
-    sweep's DP_max/W at W(θ*), θ* = atan μ(θ*)."""
-    w = jw.paper_wheel(5000.0)
-    theta = float(steepest_slope(SOIL, w, ROVER, OPTIONS)[0])
-    out = jw.sweep(SOIL, w, ROVER.load(theta), np.linspace(0.0, 0.6, 13), OPTIONS)
-    mu = float(np.max(np.asarray(out.DP))) / ROVER.wheel_load(theta)
-    assert theta == pytest.approx(math.atan(mu), abs=2e-5)
+def test_a_hand_computed_slope_limit(slopes):
+    """If the best drawbar over slips were a fixed fraction μ of W, tan θ* = μ. For these
+    wheels DP_max/W varies with W, so the check is the fixed point itself: with μ(θ) the
+    sweep's DP_max/W at W(θ*), θ* = atan μ(θ*) (the default slips, 13 in [0, 0.6])."""
+    for i, theta in enumerate(slopes):
+        w = jw.paper_wheel(float(WHEELS.P_w[i]))
+        out = jw.sweep(SOIL, w, ROVER.load(theta), np.linspace(0.0, 0.6, 13), OPTIONS)
+        mu = float(np.max(np.asarray(out.DP))) / ROVER.wheel_load(theta)
+        assert theta == pytest.approx(math.atan(mu), abs=2e-5)
