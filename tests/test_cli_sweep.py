@@ -7,7 +7,9 @@ All runs in-process (``jaxwheel.cli.main``): one compiled sweep program per whee
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 from pathlib import Path
 
@@ -34,11 +36,16 @@ def _run(argv, capsys):
 
 @pytest.fixture(scope="module")
 def swept(tmp_path_factory):
+    """The folder of one sweep run (3 wheels, 5 slips, rover figures, every output file),
+    with what it printed in ``printed.txt``."""
     tmp = tmp_path_factory.mktemp("sweep")
     argv = ["sweep", "--pressure", *map(str, PRESSURES), "--slips", *map(str, SLIPS),
             "--rover-mass", "20", "--wheels", "4", "--slope", "5", "--json", str(tmp / "s.json"),
             "--csv", str(tmp / "s.csv"), "--plot", str(tmp / "s.png")]  # fmt: skip
-    assert cli.main(argv) == 0
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text):
+        assert cli.main(argv) == 0
+    (tmp / "printed.txt").write_text(text.getvalue())
     return tmp
 
 
@@ -68,15 +75,20 @@ def test_sweep_numbers_equal_the_python_api(swept):
     assert record["results"][1]["eta"][0] is None and "braking" in record["results"][1]["reasons"][0]
 
 
-def test_sweep_csv_table_and_plot(swept, capsys):
+def test_sweep_csv_table_and_plot(swept):
     with (swept / "s.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == len(PRESSURES) * len(SLIPS)
     assert {r["pressure_Pa"] for r in rows} == {repr(p) for p in PRESSURES}
     assert (swept / "s.png").stat().st_size > 10_000
-    out = _run(["sweep", "--pressure", "5000", "--slips", *map(str, SLIPS), "--no-rover-figures"], capsys)
-    assert "readings consistent (torque tread, braking kinematic)" in out
-    assert out.count("\n") == 3 + len(SLIPS)
+    # The table: the case line, per wheel its line, a header, a row per slip and the rover
+    # line, then one line per file written.
+    out = (swept / "printed.txt").read_text()
+    assert "readings consistent (torque tread, braking kinematic)" in out.splitlines()[0]
+    assert out.count("\n") == 1 + len(PRESSURES) * (3 + len(SLIPS)) + 3
+    assert out.count("\n  rover: ") == len(PRESSURES)
+    for name in ("s.csv", "s.json", "s.png"):
+        assert f"wrote {swept / name}" in out
 
 
 def test_a_fitted_soil_file_reproduces_the_fit(capsys, tmp_path):
@@ -95,6 +107,7 @@ def test_a_fitted_soil_file_reproduces_the_fit(capsys, tmp_path):
               "--json", str(path)], capsys)  # fmt: skip
         r = json.loads(path.read_text())
         assert r["case"]["readings"]["name"] == "consistent"  # the file's own readings
+        assert "rover" not in r["results"][0]  # --no-rover-figures
         for q in res:
             res[q].append(r["results"][0][q][0] - data.values[q][k])
     for q, resid in res.items():
