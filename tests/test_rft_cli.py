@@ -1,6 +1,7 @@
 """RFT at the command line and real data as it comes: ``fit --model 3d --stress rft``,
-``predict --soil-density --friction-angle`` (no fit), slip angles just past ±90°, and the
-3-D fit's note on rows at s = 0 under ``braking="kinematic"``."""
+``predict --soil-density --friction-angle`` (no fit) and slip angles just past ±90°. (The
+Wong–Reece 3-D fit's note on rows at s = 0 under ``braking="kinematic"`` is checked on
+its fit in tests/test_fit3d.py.)"""
 
 from __future__ import annotations
 
@@ -73,13 +74,3 @@ def test_slip_angle_just_past_90_is_clamped(tmp_path):
         opt.read_csv(path)
     with pytest.raises(ValueError, match="slip_angle"):
         opt.WheelData.from_arrays([0.1], 20.0, lateral_N=[1.0], slip_angle=[math.radians(90.6)])
-
-
-def test_kinematic_fit_notes_rows_at_zero_slip():
-    import jaxwheel as jw
-
-    d = opt.WheelData.from_arrays([0.0, 0.2], 20.0, drawbar_N=[1.0, 3.0], lateral_N=[2.0, 4.0],
-                                  slip_angle=[0.3, 0.3])  # fmt: skip
-    r = opt.fit_3d(d, jw.Wheel.rigid_wheel(0.116, 0.05), opt.start_soil_3d(), params=("phi",), steps=1,
-                   warn=False)  # fmt: skip
-    assert any("s = 0" in w and "dF/ds jumps" in w for w in r.warnings)
