@@ -58,8 +58,9 @@ def pytest_unconfigure(config):
         shutil.rmtree(os.environ.pop(TEST_JIT_CACHE_ENV), ignore_errors=True)
 
 
-#: Test files in order of measured cost, heaviest first (-n 0 --durations per file, and
-#: the full run's slowest tests). pytest-xdist hands whole files to the two workers in
+#: Test files in order of measured cost, heaviest first (-n 0 wall time and compilations
+#: per file, JAXWHEEL_TEST_COMPILE_LOG below, and the full run's slowest tests).
+#: pytest-xdist hands whole files to the two workers in
 #: collection order (--dist loadfile --no-loadscope-reorder, pyproject.toml; its default
 #: orders files by their number of tests, which put heavy files of few tests, such as
 #: a single subprocess run, last): heavy files start first and light ones fill the end,
@@ -81,16 +82,16 @@ HEAVY_FIRST = (
     "test_rft.py",
     "test_xla_defaults.py",
     "test_second_order.py",
-    "test_rft_cli.py",
     "test_cli_fit_wheels.py",
     "test_trig.py",
-    "test_cli_fit3d.py",
     "test_properties.py",
     "test_core_gradients.py",
     "test_float32_3d.py",
     "test_fit3d.py",
+    "test_cli_fit3d.py",
     "test_optimize_independent.py",
     "test_cache.py",
+    "test_rft_cli.py",
     "test_benchmarks_agree.py",
 )
 
