@@ -23,6 +23,11 @@ def _outputs(soil, wheel, load):
     return jnp.stack([getattr(p, k) for k in OUTPUTS])
 
 
+#: The Jacobian of _outputs jitted whole: one program per wheel kind (jacrev of the jitted
+#: function compiles a forward and a backward program for each).
+_JACOBIAN = jax.jit(jax.jacrev(_outputs, argnums=(0, 1, 2)))
+
+
 def _fields(obj):
     return [f.name for f in dataclasses.fields(obj) if not f.metadata.get("static")]
 
@@ -49,7 +54,7 @@ def test_reverse_gradients_match_central_differences(soil, load, case):
     fn = _outputs
     val = np.asarray(fn(soil, wheel, load))
     assert np.all(np.isfinite(val))
-    jac = jax.jacrev(fn, argnums=(0, 1, 2))(soil, wheel, load)
+    jac = _JACOBIAN(soil, wheel, load)
     checked = 0
     for which, obj, jac_obj in zip(("soil", "wheel", "load"), (soil, wheel, load), jac, strict=True):
         for name in _fields(obj):
@@ -93,7 +98,7 @@ def test_gradient_of_static_deflection(soil, load):
     """dδ_t/dP_w through the static custom_vjp against central differences."""
     wheel = jw.paper_wheel(5000.0)
     f = jax.jit(lambda P: jw.static_state(soil, wheel.replace(P_w=P), load).delta_t)
-    g = float(jax.grad(f)(5000.0))
+    g = float(jax.jit(jax.grad(f))(5000.0))
     fd = (float(f(5000.0 + 0.05)) - float(f(5000.0 - 0.05))) / 0.1
     assert g < 0  # a stiffer wheel deflects less
     assert g == pytest.approx(fd, rel=1e-6)
