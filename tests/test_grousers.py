@@ -111,7 +111,9 @@ def test_shear_radius_and_off_is_the_seed_model():
 
 
 def test_count_is_structural_and_taller_grousers_pull_more():
-    slips = np.array([0.1, 0.3, 0.6])
+    # Four lanes (0.6 twice), as in test_shear_radius_and_off_is_the_seed_model: the same
+    # compiled sweeps for the smooth wheel and for 8 grousers.
+    slips = np.array([0.1, 0.3, 0.6, 0.6])
     a = jw.sweep(SOIL, FLEX.replace(grouser_height=H_G, grouser_count=8), LOAD, slips)
     b = jw.sweep(SOIL, FLEX.replace(grouser_height=H_G, grouser_count=32), LOAD, slips)
     np.testing.assert_array_equal(a.DP, b.DP)  # N > 0 only switches the model on
@@ -139,6 +141,8 @@ def test_gradients_match_finite_differences(case, three_d):
     wheel, opts = GROUSERED[case], (OPTS_3D if three_d else jw.DEFAULT_OPTIONS)
     soil = SOIL3 if three_d else SOIL
     f = _outputs(opts)
+    # jacrev of the jitted f (a forward and a backward program, f's trace reused) compiles
+    # in about half the time of jax.jit(jax.jacrev(f)), one program traced anew.
     g_soil, g_wheel = jax.jacrev(f, argnums=(0, 1))(soil, wheel)
     names = ["grouser_height", "D", "b"] + ([] if wheel.rigid else ["P_w"])
     for name in names:
