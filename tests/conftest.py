@@ -67,9 +67,9 @@ def pytest_unconfigure(config):
 #: so neither worker is left alone with a long file. Files not named follow, in name order.
 HEAVY_FIRST = (
     "test_docs_design.py",
+    "test_lateral.py",
     "test_optimize_pressure.py",
     "test_grousers.py",
-    "test_lateral.py",
     "test_golden_outputs.py",
     "test_docs_examples.py",
     "test_core_transforms.py",
