@@ -1,5 +1,6 @@
-"""CLI start-up: wall time of ``jaxwheel paper`` and ``jaxwheel optimize-pressure``, cold
-and warm, against a bare ``import jaxwheel``.
+"""CLI start-up: wall time of ``jaxwheel paper``, ``jaxwheel optimize-pressure`` and
+``jaxwheel sweep`` (3 wheels × 21 slips with the rover figures), cold and warm, against a
+bare ``import jaxwheel``.
 
 Every figure is a fresh ``python`` process started from the current directory (run from
 the checkout's root, so that its ``jaxwheel`` is the one measured), timed from spawn to
@@ -39,6 +40,13 @@ COMMANDS = {
         *("--preset", "paper", "--slip", "0.2", "--torque", "tread", "--bounds", "1000", "30000"),
     ],
     "paper": ["paper", "--out", "{out}"],
+    # 3 wheels x 21 slips (the default slips) with the rover figures of a 20 kg rover on
+    # four wheels on a 10° slope (operating point, energy per metre, steepest slope).
+    "sweep": [
+        "sweep",
+        *("--D", "0.2", "--b", "0.1", "--pressure", "3000", "5000", "10000"),
+        *("--rover-mass", "20", "--wheels", "4", "--slope", "10"),
+    ],
 }
 BARE_IMPORT = [sys.executable, "-c", "import jaxwheel"]
 TARGETS = dict(warm=2.5, cold=10.0)

@@ -23,8 +23,9 @@ since the machine may be shared):
 6. ``devices`` (:mod:`benchmarks.devices`): one sweep sharded over 1 and 2 CPU devices;
 7. ``cost_3d`` (:mod:`benchmarks.cost_3d`): a 3-D point (slip angle, lateral shear,
    bulldozing, slip-sinkage, grousers) against a 2-D point;
-8. ``cli`` (:mod:`benchmarks.cli_startup`, only with ``--cli``): ``jaxwheel paper`` and
-   ``jaxwheel optimize-pressure`` cold and warm against a bare ``import jaxwheel``.
+8. ``cli`` (:mod:`benchmarks.cli_startup`, only with ``--cli``): ``jaxwheel paper``,
+   ``jaxwheel optimize-pressure`` and ``jaxwheel sweep`` (3 wheels × 21 slips, rover
+   figures on) cold and warm against a bare ``import jaxwheel``.
 
 ``--quick`` runs every section on smaller batches (about 2–3 minutes on 2 cores); the
 full run takes about 15. The JSON (default ``benchmarks/results.json``) records the

@@ -58,6 +58,7 @@ from ._predict import predict as predict
 from ._result import OptimumResult as OptimumResult
 from ._rover import Rover as Rover
 from ._rover import operating_point as operating_point
+from ._rover import rover_figures as rover_figures
 from ._rover import steepest_slope as steepest_slope
 from ._search1d import objective_curve as objective_curve
 from ._search1d import optimal_pressure as optimal_pressure

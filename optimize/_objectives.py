@@ -343,13 +343,20 @@ def _at_drawbar(objective, soil, wheel, load, options, wheels: int = 0) -> Objec
         jnp.stack([s_star, jnp.ones((), dtype)])
     )
     p = jax.tree_util.tree_map(lambda x: x[0], both)
-    dp_full = both.DP[1]
+    return drawbar_record(static, wheel, load, s_star, found, p, both.DP[1] - dp_req, wheels)
+
+
+def drawbar_record(static, wheel, load, s_star, found, p, dp_reach, wheels: int = 0) -> ObjectiveEval:
+    """The evaluation at the operating point s* (``found``: DP_req met at some s ≤ 1)
+    from the performance ``p`` there and ``dp_reach`` = DP(1) − DP_req [N]; ``wheels``
+    > 0: the score is the energy's, −E/(N·W) (the energy is still one wheel's)."""
+    dtype = jnp.result_type(wheel.D)
     nan = jnp.asarray(jnp.nan, dtype)
     eta = jnp.where(found, p.eta, nan)
     energy = jnp.where(found, energy_per_metre(p.T, jnp.asarray(wheel.D, dtype) / 2, s_star), nan)
     W = jnp.asarray(load.W, dtype)
     score = -energy / W if wheels else eta
-    return _record(eta, s_star, eta, dp_full - dp_req, static, wheel, load, p, found, energy=energy,
+    return _record(eta, s_star, eta, dp_reach, static, wheel, load, p, found, energy=energy,
                    score=score)  # fmt: skip
 
 

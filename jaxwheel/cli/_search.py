@@ -121,13 +121,14 @@ def optimum_wheel(wheel: jw.Wheel, res) -> jw.Wheel:
 
 
 def rover_at(sc, wheel, lc, options, max_slip: float, runner) -> dict:
-    """The rover-level figures of one wheel (``optimize.operating_point``, ``steepest_slope``)."""
+    """The rover-level figures of one wheel (``optimize.rover_figures``: the operating
+    point and the steepest slope)."""
     from jaxwheel import optimize as opt
 
-    op = opt.operating_point(
-        sc.soil, wheel, lc.load, lc.drawbar_required, options, wheels=lc.rover.wheels, runner=runner
+    op = opt.rover_figures(
+        sc.soil, wheel, lc.load, lc.drawbar_required, lc.rover, options, max_slip=max_slip, runner=runner
     )
-    theta = float(opt.steepest_slope(sc.soil, wheel, lc.rover, options, max_slip=max_slip, runner=runner)[0])
+    theta = float(op["steepest_slope"][0])
     return jw.json_ready(
         {
             "drawbar_required_N": lc.drawbar_required,

@@ -162,10 +162,10 @@ def rover_figures(soil, wheels, lc, options, max_slip, runner) -> list[dict]:
         kinds.setdefault((w.rigid, w.grouser_count), []).append(i)
     for idx in kinds.values():
         batch = _stack([wheels[i] for i in idx])
-        op = opt.operating_point(
-            soil, batch, lc.load, lc.drawbar_required, options, wheels=lc.rover.wheels, runner=runner
+        op = opt.rover_figures(
+            soil, batch, lc.load, lc.drawbar_required, lc.rover, options, max_slip=max_slip, runner=runner
         )
-        theta = opt.steepest_slope(soil, batch, lc.rover, options, max_slip=max_slip, runner=runner)
+        theta = op["steepest_slope"]
         for j, i in enumerate(idx):
             out[i] = {
                 "drawbar_required_N": lc.drawbar_required,
