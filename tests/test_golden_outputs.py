@@ -20,8 +20,9 @@ Every number must agree to 1e-12 relative (text between numbers exactly), except
 wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
 cancellation (−5e-10 1/Pa from terms of ~1e-4 1/Pa): it is held to 1e-16 1/Pa absolute,
 1e-12 of the scale of its terms, and the constraint margins (dimensionless, zero on an
-active constraint) to 1e-12 absolute. XLA may fuse a refactored expression differently, which
-moves results at the 1e-16 level.
+active constraint) to 1e-12 absolute, as is η at the rover's operating point where the
+required drawbar pull is zero (zero up to the root's residual). XLA may fuse a refactored
+expression differently, which moves results at the 1e-16 level.
 
 A least-squares fit is determined to 1e-12 only in its cost: at a minimum the cost is flat,
 so a 1e-16 change of the model moves the point where the solver stops (and which stopping
@@ -69,6 +70,11 @@ FIT_RTOL = 1e-7
 #: dimensionless O(1) fractions (e.g. (h − δ_t)/h) and zero on an active constraint: 3e-6
 #: there is a difference of two O(1) numbers, so its rounding is 1e-12 absolute, not relative.
 ABS_TOL = {"gradient": 1e-16, "margins": 1e-12}
+#: Values at one place of a record that are zero up to cancellation: η at the rover's
+#: operating point on flat ground, where DP = DP_req = 0 (η = DP (1 − s) r / T at the
+#: root of DP: its residual over T, −8e-16 in opt_drawbar_paper.json), held absolutely as
+#: the dimensionless margins are.
+ABS_TOL_AT = {"$.rover.eta": 1e-12}
 #: Fields holding a file path: only the file name is compared (the clone lives anywhere).
 PATH_KEYS = {"data"}
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
@@ -94,7 +100,9 @@ def _compare_json(new, old, where: str = "$", atol: float = 0.0, rtol: float = R
             if key in PATH_KEYS:
                 assert Path(new[key]).name == Path(old[key]).name, f"{where}.{key}"
             elif key not in VOLATILE_KEYS:
-                _compare_json(new[key], old[key], f"{where}.{key}", ABS_TOL.get(key, atol), rtol)
+                path = f"{where}.{key}"
+                tol = ABS_TOL_AT.get(path, ABS_TOL.get(key, atol))
+                _compare_json(new[key], old[key], path, tol, rtol)
     elif isinstance(old, list):
         assert isinstance(new, list) and len(new) == len(old), f"{where}: length"
         for i, (a, b) in enumerate(zip(new, old, strict=True)):
