@@ -269,7 +269,6 @@ def test_loss_gradient_matches_central_differences_with_an_invalid_row(synthetic
     its axle): the penalty counts it, its NaN forward values are masked, and the gradient
     stays finite, so the step's NaN-to-0 replacement leaves the valid rows' gradient whole."""
     import jax
-
     from jaxwheel.optimize import _fit3d as f3
 
     data, p = synthetic
