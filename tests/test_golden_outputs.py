@@ -21,8 +21,7 @@ Every number must agree to 1e-12 relative (text between numbers exactly), except
 wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
 cancellation (−5e-10 1/Pa from terms of ~1e-4 1/Pa): it is held to 1e-16 1/Pa absolute,
 1e-12 of the scale of its terms, and the constraint margins (dimensionless, zero on an
-active constraint) to 1e-12 absolute, as is η at the rover's operating point where the
-required drawbar pull is zero (zero up to the root's residual). XLA may fuse a refactored
+active constraint) to 1e-12 absolute. XLA may fuse a refactored
 expression differently, which moves results at the 1e-16 level.
 
 A least-squares fit is determined to 1e-12 only in its cost: at a minimum the cost is flat,
@@ -37,13 +36,14 @@ The ``optimize-pressure`` and ``fit`` files were regenerated when the commands' 
 default became ``consistent`` (torque ``tread``, braking ``kinematic``) and the optimum's
 record became ``jaxwheel-optimum/2`` (η named ``eta``, the whole wheel record, the case,
 the rover figures): the commands above, run by that commit's code. They guard against
-regressions from then on; the ``paper`` files are still commit 5d45d48's.
+regressions from then on; the ``paper`` files are still commit 5d45d48's. Their
+``rover`` is null since ``optimize-pressure`` gives the rover figures only for a rover
+(``--rover-mass``); every other number is unchanged.
 
 One count was changed by hand since, the optimiser's ``evaluations`` (284 and 6000, from
-188 and 3120): from session 7 (issue 11) the scan and the boundary bisection run the
-ascent's value-and-gradient program, so their lanes count as two evaluations each, and
-the bisection runs ``n_starts`` lanes instead of 2·``n_starts``. Every other number of
-those files is still commit 5d45d48's.
+188 and 3120): the scan and the boundary bisection run the ascent's value-and-gradient
+program, so their lanes count as two evaluations each, and the bisection runs
+``n_starts`` lanes instead of 2·``n_starts``.
 
 ``fit_synthetic.json`` was regenerated once more when its command named ``--readings
 paper``, the readings its data were made with (cost 117.611 -> 27.7953, the value it had
@@ -79,11 +79,6 @@ FIT_RTOL = 1e-7
 #: dimensionless O(1) fractions (e.g. (h − δ_t)/h) and zero on an active constraint: 3e-6
 #: there is a difference of two O(1) numbers, so its rounding is 1e-12 absolute, not relative.
 ABS_TOL = {"gradient": 1e-16, "margins": 1e-12}
-#: Values at one place of a record that are zero up to cancellation: η at the rover's
-#: operating point on flat ground, where DP = DP_req = 0 (η = DP (1 − s) r / T at the
-#: root of DP: its residual over T, −8e-16 in opt_drawbar_paper.json), held absolutely as
-#: the dimensionless margins are.
-ABS_TOL_AT = {"$.rover.eta": 1e-12}
 #: Fields holding a file path: only the file name is compared (the clone lives anywhere).
 PATH_KEYS = {"data"}
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
@@ -110,7 +105,7 @@ def _compare_json(new, old, where: str = "$", atol: float = 0.0, rtol: float = R
                 assert Path(new[key]).name == Path(old[key]).name, f"{where}.{key}"
             elif key not in VOLATILE_KEYS:
                 path = f"{where}.{key}"
-                tol = ABS_TOL_AT.get(path, ABS_TOL.get(key, atol))
+                tol = ABS_TOL.get(key, atol)
                 _compare_json(new[key], old[key], path, tol, rtol)
     elif isinstance(old, list):
         assert isinstance(new, list) and len(new) == len(old), f"{where}: length"

@@ -254,6 +254,14 @@ def test_cli_optimize_pressure(tmp_path, capsys):
     res = optimal_pressure(soil, wheel, load, EtaAtSlip(0.2), BOUNDS, options=TREAD)
     assert record["P_w_opt"] == pytest.approx(res.P_w_opt, rel=1e-12)
     assert out_png.stat().st_size > 10_000
+    # The rover figures come with a rover only: one wheel's 5 kg as a rover of one wheel
+    # is the same case (W = 49.05 N, DP_req = 0), so the same optimum, and its figures.
+    assert record["rover"] is None and "rover:" not in text
+    rc = cli.main(argv + ["--rover-mass", "5", "--wheels", "1", "--json", str(out_json)])
+    text, rover_record = capsys.readouterr().out, json.loads(out_json.read_text())
+    assert rc == 0 and rover_record["P_w_opt"] == pytest.approx(res.P_w_opt, rel=1e-12)
+    assert "rover: steepest slope" in text and rover_record["rover"]["drawbar_required_N"] == 0.0
+    assert 0.0 < rover_record["rover"]["steepest_slope_deg"] < 90.0
     # No admissible design: exit status 1, null optimum; bad input: one line, status 2.
     rc = cli.main(argv + ["--bounds", "500", "2000", "--json", str(out_json)])
     assert rc == 1 and json.loads(out_json.read_text())["P_w_opt"] is None

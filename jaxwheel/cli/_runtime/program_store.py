@@ -73,11 +73,15 @@ def _versions() -> str:
         versions.append(f"optax {optax.__version__}")
     device = jax.devices()[0]
     versions.append(f"{device.platform} {device.device_kind}")
-    for flag in ("jax_enable_x64", "jax_default_matmul_precision", "jax_numpy_rank_promotion"):
+    flags = ("jax_enable_x64", "jax_default_matmul_precision", "jax_numpy_rank_promotion")
+    for flag in (*flags, "jax_include_full_tracebacks_in_locations"):
         versions.append(f"{flag} {getattr(jax.config, flag)}")
     # The compile options (jaxwheel.compiler_options) change the executable too.
     versions.append(f"JAXWHEEL_XLA_DEFAULTS {os.environ.get('JAXWHEEL_XLA_DEFAULTS', '')}")
     return "; ".join(versions)
+
+
+_AVAL_TEXT: dict[tuple, str] = {}  # the array leaves' abstract values -> their text
 
 
 def program_key(fn, static_key: str, leaves: list, in_tree) -> str:
@@ -94,13 +98,18 @@ def program_key(fn, static_key: str, leaves: list, in_tree) -> str:
     module_file = getattr(sys.modules.get(fn.__module__), "__file__", None)
     if module_file:  # optimize/ lives outside the jaxwheel folder in a checkout
         here.add(str(Path(module_file).parent))
+    # A search calls one program dozens of times: the leaves' text is kept per process
+    # (writing it costs a millisecond a call, the abstract values a few microseconds).
+    avals = tuple(jax.typeof(x) for x in leaves)
+    if avals not in _AVAL_TEXT:
+        _AVAL_TEXT[avals] = repr([repr(a) for a in avals])
     parts = [
         f"{fn.__module__}.{fn.__qualname__}",
         _source_fingerprint(tuple(sorted(here))),
         _versions(),
         static_key,
         str(in_tree),
-        repr([repr(jax.typeof(x)) for x in leaves]),
+        _AVAL_TEXT[avals],
     ]
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
