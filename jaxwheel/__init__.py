@@ -76,6 +76,7 @@ from ._pytree import pytree_dataclass as pytree_dataclass
 from ._records import finite_or_none as finite_or_none
 from ._records import json_ready as json_ready
 from ._records import true_runs as true_runs
+from ._solver.implicit import solve_and_evaluate as solve_and_evaluate
 from ._solver.root import first_root as first_root
 from ._solver.root import first_root_newton as first_root_newton
 from ._solver.root import first_root_secant as first_root_secant

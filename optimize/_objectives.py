@@ -62,6 +62,7 @@ from jaxwheel import (
     gauss_legendre,
     is_concrete,
     pytree_dataclass,
+    solve_and_evaluate,
     solve_dynamic,
     solve_static,
 )
@@ -282,7 +283,8 @@ class EtaAtDrawbar:
 
     s* comes from :func:`jaxwheel.first_root` (``scan_points`` points then
     ``refine_steps`` Illinois steps, fixed cost under vmap) and is differentiated by the
-    implicit function theorem. If DP(0) ≥ DP_req already, s* = 0. If no s ≤ 1 reaches
+    implicit function theorem, through :func:`jaxwheel.solve_and_evaluate` (the VJP of
+    the evaluation at s* serves the root's gradient). If DP(0) ≥ DP_req already, s* = 0. If no s ≤ 1 reaches
     DP_req the design is flagged (``drawbar_reachable = False``) and η is NaN.
 
     Cost: ``scan_points + refine_steps + 2`` model evaluations (the root find, η at
@@ -322,26 +324,36 @@ class EtaAtDrawbar:
         return _at_drawbar(self, soil, wheel, load, options)
 
 
+def _operating_slip(args, settings):
+    """(s*, found): the smallest s ∈ [0, 1] with DP(s) = DP_req, by :func:`jaxwheel.first_root`
+    (``settings`` = (options, scan_points, refine_steps); ``args`` those of
+    :func:`_drawbar_residual`)."""
+    options, scan_points, refine_steps = settings
+    zero = jnp.zeros_like(args[4])
+    return first_root(_drawbar_residual, options, scan_points, refine_steps, zero, zero + 1.0, args)
+
+
+def _at_operating_slip(slip, args, settings):
+    """(DP(s) − DP_req, the performances at s and at s = 1) for :func:`jaxwheel.solve_and_evaluate`:
+    one vmapped call gives the residual whose root is s*, η there and DP(1) for the
+    reachability margin (one traced copy of the model; its one VJP also serves the
+    implicit gradient of s*)."""
+    soil, wheel, load, static, dp_required = args
+    both = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, settings[0]))(
+        jnp.stack([slip, jnp.ones_like(slip)])
+    )
+    return both.DP[0] - dp_required, both
+
+
 def _at_drawbar(objective, soil, wheel, load, options, wheels: int = 0) -> ObjectiveEval:
     """The operating point s* of ``objective`` (DP(s*) = its DP_required) and the
     evaluation there; ``wheels`` > 0: the score is the energy's, −E/(N·W)."""
     static = solve_static(soil, wheel, load, options)
     dtype = jnp.result_type(wheel.D)
     dp_req = jnp.asarray(objective.DP_required, dtype)
-    s_star, found = first_root(
-        _drawbar_residual,
-        options,
-        objective.scan_points,
-        objective.refine_steps,
-        jnp.zeros((), dtype),
-        jnp.ones((), dtype),
-        (soil, wheel, load, static, dp_req),
-    )
-    # η at s*, and DP at s = 1 for the reachability margin, in one vmapped call (one
-    # traced copy of the model instead of two: it halves this part of the compile).
-    both = jax.vmap(lambda s: solve_dynamic(soil, wheel, load, static, s, options))(
-        jnp.stack([s_star, jnp.ones((), dtype)])
-    )
+    settings = (options, objective.scan_points, objective.refine_steps)
+    args = (soil, wheel, load, static, dp_req)
+    s_star, found, both = solve_and_evaluate(_operating_slip, _at_operating_slip, settings, args)
     p = jax.tree_util.tree_map(lambda x: x[0], both)
     return drawbar_record(static, wheel, load, s_star, found, p, both.DP[1] - dp_req, wheels)
 
