@@ -10,7 +10,11 @@ that cell, keeping it bracketed:
 * :func:`bracket_and_newton`: safeguarded Newton steps (the slope from a JVP), in the
   first cell on ln(g − g(lo)) against ln(x − lo), where a power law is a straight line.
 * :func:`bracket_and_secant`: the same stages with safeguarded secant steps, one plain
-  evaluation a step (the dynamic solve's default).
+  evaluation a step (the dynamic solve's default). Its scan and first secant steps run
+  as one loop over one traced copy of the residual (:func:`scan_then_secant`): the same
+  points in the same order as a vmapped scan followed by a loop, with one copy of the
+  model fewer in the program (the dynamic solve's gradient: HLO text 0.73 → 0.66 MB,
+  values unchanged bit for bit).
 
 The staged finders may run the scan and their first steps on a cheaper residual
 (``coarse`` options, e.g. a lower quadrature order) and polish on the residual itself.
@@ -191,6 +195,53 @@ def _secant_target(phi, psi, slope, lo, log_lane):
     return jnp.where(log_lane, lo + jnp.exp(jnp.clip(phi_new, -745.0, 80.0)), phi_new)
 
 
+def _secant_step(state, g, lo, g_lo, log_lane, slack):
+    """One safeguarded secant step of :func:`_secant_in_cell` from the evaluation g = g(x):
+    the bracket narrowed by it, the next point, the last coordinates and slope, the best
+    iterate so far and whether the step was a secant one (not a bisection)."""
+    a, b, x, (phi_p, psi_p, use_p), slope, best_x, best_g, _ = state
+    better = jnp.abs(g) < best_g  # False for a NaN g
+    best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
+    up = g >= 0
+    a = jnp.where(up, a, x)
+    b = jnp.where(up, x, b)
+    phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
+    d_phi = phi - phi_p
+    # A fresh slope only from points more than a few ulps apart: two iterates at the
+    # root to rounding give a slope of noise, which the next (chord) step would use.
+    apart = jnp.abs(d_phi) > 16 * jnp.finfo(x.dtype).eps * (jnp.abs(phi) + jnp.abs(phi_p))
+    fresh = jnp.where(use & use_p & apart, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
+    slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
+    ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g)
+    x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
+    inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
+    # Bisection: geometric on a log lane once a point below the root is known (the
+    # root may lie decades below b there), arithmetic otherwise.
+    geometric = log_lane & (a > lo)
+    mid = jnp.where(geometric, lo + jnp.sqrt(jnp.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b))
+    x_next = jnp.where(inside, jnp.clip(x_new, a, b), mid)
+    return a, b, x_next, (phi, psi, use), slope, best_x, best_g, inside
+
+
+def _secant_state(a, b, x, prev, slope):
+    """The state of :func:`_secant_step` before its first step from x in [a, b]."""
+    return (a, b, x, prev, slope, x, jnp.full_like(x, jnp.inf), jnp.ones_like(x, dtype=bool))
+
+
+def _secant_result(state):
+    """(the estimate, the last (φ, ψ, usable), the last slope) of a run of secant steps:
+    the last step's point, or the best evaluated iterate when the last step was a
+    bisection (a late fallback cannot throw a converged root away)."""
+    _, _, x, prev, slope, best_x, best_g, secant = state
+    return jnp.where(secant | ~jnp.isfinite(best_g), x, best_x), prev, slope
+
+
+def _slack(a, b):
+    """A few ulps of the bracket test: at the root to rounding a step can land an ulp
+    outside the closed bracket, and must not turn into a bisection there."""
+    return 4 * jnp.finfo(a.dtype).eps * (jnp.abs(a) + jnp.abs(b))
+
+
 def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, log_lane, args):
     """``steps`` safeguarded secant steps from x in the bracket [a, b]: plain evaluations.
 
@@ -201,68 +252,99 @@ def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, lo
     slope that is not positive, bisects the bracket instead (geometrically on a log
     lane). Superlinear (order 1.6) on a smooth cell, one plain evaluation a step (a
     Newton step costs a JVP, 2–3 of them).
-    Returns (the next estimate, the last (φ, ψ, usable), the last slope, best iterate).
+    Returns (the next estimate, the last (φ, ψ, usable), the last slope).
     """
-    slack = 4 * jnp.finfo(x.dtype).eps * (jnp.abs(a) + jnp.abs(b))
+    slack = _slack(a, b)
 
     def step(_, state):
-        a, b, x, (phi_p, psi_p, use_p), slope, best_x, best_g, _ = state
-        g = residual(x, args, options)
-        better = jnp.abs(g) < best_g  # False for a NaN g
-        best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
-        up = g >= 0
-        a = jnp.where(up, a, x)
-        b = jnp.where(up, x, b)
-        phi, psi, use = _secant_coordinates(x, g, lo, g_lo, log_lane)
-        d_phi = phi - phi_p
-        # A fresh slope only from points more than a few ulps apart: two iterates at the
-        # root to rounding give a slope of noise, which the next (chord) step would use.
-        apart = jnp.abs(d_phi) > 16 * jnp.finfo(x.dtype).eps * (jnp.abs(phi) + jnp.abs(phi_p))
-        fresh = jnp.where(use & use_p & apart, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
-        slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
-        ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g)
-        x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
-        inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
-        # Bisection: geometric on a log lane once a point below the root is known (the
-        # root may lie decades below b there), arithmetic otherwise.
-        geometric = log_lane & (a > lo)
-        mid = jnp.where(
-            geometric, lo + jnp.sqrt(jnp.where(geometric, (a - lo) * (b - lo), 0.0)), 0.5 * (a + b)
-        )
-        x_next = jnp.where(inside, jnp.clip(x_new, a, b), mid)
-        return a, b, x_next, (phi, psi, use), slope, best_x, best_g, inside
+        return _secant_step(state, residual(state[2], args, options), lo, g_lo, log_lane, slack)
 
-    state = (a, b, x, prev, slope, x, jnp.full_like(x, jnp.inf), jnp.ones_like(x, dtype=bool))
-    _, _, x, prev, slope, best_x, best_g, secant = jax.lax.fori_loop(0, steps, step, state)
-    estimate = jnp.where(secant | ~jnp.isfinite(best_g), x, best_x)
-    return estimate, prev, slope
+    state = jax.lax.fori_loop(0, steps, step, _secant_state(a, b, x, prev, slope))
+    return _secant_result(state)
+
+
+def _first_secant_point(a, b, ga, gb, lo):
+    """From the scan's cell [a, b]: (x, (φ, ψ, usable) of b, slope, g(lo), log lane), the
+    start of the secant steps. In the first cell (a log lane) the step runs from b along
+    the assumed power law; elsewhere it is the secant point of the cell (regula falsi)."""
+    g_lo = jnp.where(a > lo, 0.0, ga)
+    log_lane = (a <= lo) & (ga < 0)
+    den = gb - ga
+    cell = den > 0
+    phi_b, psi_b, use_b = _secant_coordinates(b, gb, lo, g_lo, log_lane)
+    slope = jnp.where(log_lane, FIRST_CELL_POWER, jnp.where(cell, den / jnp.where(b > a, b - a, 1.0), 1.0))
+    x = jnp.where(cell & use_b, _secant_target(phi_b, psi_b, slope, lo, log_lane), b)
+    x = jnp.clip(jnp.where(jnp.isfinite(x), x, b), a, b)
+    return x, (phi_b, psi_b, use_b & cell), slope, g_lo, log_lane
+
+
+def _lane_zero(args, dtype):
+    """0 of ``dtype`` that varies as the lane's data do (every inexact leaf of ``args``),
+    to start loop carries that ``jax.shard_map``'s varying-axes typing must see as the
+    lane's (``where(x == x, 0, 0)``: zero also for a NaN or infinite leaf)."""
+    zero = jnp.zeros((), dtype)
+    for leaf in jax.tree_util.tree_leaves(args):
+        if jnp.issubdtype(jnp.result_type(leaf), jnp.inexact) and jnp.ndim(leaf) == 0:
+            zero = zero + jnp.where(leaf == leaf, 0.0, 0.0).astype(dtype)
+    return zero
+
+
+def scan_then_secant(residual, options, scan_points, steps, lo, hi, args):
+    """The scan of :func:`scan` and ``steps`` secant steps (:func:`_secant_in_cell`) in its
+    first cell as one loop over one traced copy of the residual: iteration k <
+    ``scan_points`` evaluates the k-th scan point (the same points, in order), the later
+    ones the secant points. Returns the cell (a, b, g(a), g(b), found), the estimate,
+    the last (φ, ψ, usable), the slope, g(lo) and the log-lane flag: the values of
+    :func:`scan` followed by :func:`_secant_in_cell`, with the model traced once instead
+    of twice (a vmapped scan and a loop body)."""
+    dtype = lo.dtype
+    xs = lo + (hi - lo) * jnp.asarray(np.linspace(0.0, 1.0, scan_points), dtype=dtype)
+    zero = _lane_zero(args, dtype) + lo
+    false = zero != zero
+    cell0 = (zero, zero, zero, zero, false)
+    start0 = (zero, (zero, zero, false), zero, zero, false)
+    carry0 = (
+        zero + jnp.zeros((scan_points,), dtype),
+        cell0,
+        start0,
+        _secant_state(zero, zero, zero, start0[1], zero),
+        zero,
+    )
+
+    def body(k, carry):
+        gs, cell, start, sec, slack = carry
+        scanning = k < scan_points
+        i = jnp.minimum(k, scan_points - 1)
+        g = residual(jnp.where(scanning, xs[i], sec[2]), args, options)
+        gs = jnp.where(scanning, gs.at[i].set(g), gs)
+        stepped = _secant_step(sec, g, lo, start[3], start[4], slack)  # (g(lo), log lane)
+        sec = jax.tree_util.tree_map(lambda old, new: jnp.where(scanning, old, new), sec, stepped)
+        # After the scan's last point: its first cell and the state of the first step.
+        new_cell = first_cell(xs, gs)
+        a, b, ga, gb, _ = new_cell
+        new_start = _first_secant_point(a, b, ga, gb, lo)
+        new_sec = _secant_state(a, b, new_start[0], new_start[1], new_start[2])
+        ends = k == scan_points - 1
+        pick = lambda new, old: jax.tree_util.tree_map(lambda n, o: jnp.where(ends, n, o), new, old)  # noqa: E731
+        return gs, pick(new_cell, cell), pick(new_start, start), pick(new_sec, sec), pick(_slack(a, b), slack)
+
+    _, cell, start, sec, _ = jax.lax.fori_loop(0, scan_points + steps, body, carry0)
+    x, prev, slope = _secant_result(sec) if steps else (start[0], start[1], start[2])
+    return cell, x, prev, slope, start[3], start[4]
 
 
 def bracket_and_secant(residual, options, scan_points, steps, lo, hi, args, coarse, coarse_steps):
     """The scan's first cell refined by safeguarded secant steps: (x, found)
     (:func:`jaxwheel.first_root_secant` is this with the implicit VJP)."""
     # The stages of bracket_and_newton with secant steps: the scan and ``coarse_steps``
-    # steps on the cheap residual, then ``steps`` on the residual itself in the scan cell
-    # widened by 1e-3 of a cell; the first of those is a chord step with the cheap
-    # residual's last slope (a secant through one cheap and one exact value would carry
-    # their difference into the slope).
+    # steps on the cheap residual (one loop: :func:`scan_then_secant`), then ``steps`` on
+    # the residual itself in the scan cell widened by 1e-3 of a cell; the first of those is
+    # a chord step with the cheap residual's last slope (a secant through one cheap and
+    # one exact value would carry their difference into the slope).
     cheap = options if coarse is None else coarse
-    a, b, ga, gb, found = scan(residual, cheap, scan_points, lo, hi, args)
-    g_lo = jnp.where(a > lo, 0.0, ga)
-    log_lane = (a <= lo) & (ga < 0)
-    den = gb - ga
-    cell = den > 0
-    # First step: in the first cell from b along the assumed power law; elsewhere the
-    # secant point of the cell (regula falsi), the line through its two ends.
-    phi_b, psi_b, use_b = _secant_coordinates(b, gb, lo, g_lo, log_lane)
-    slope0 = jnp.where(log_lane, FIRST_CELL_POWER, jnp.where(cell, den / jnp.where(b > a, b - a, 1.0), 1.0))
-    x = jnp.where(cell & use_b, _secant_target(phi_b, psi_b, slope0, lo, log_lane), b)
-    x = jnp.clip(jnp.where(jnp.isfinite(x), x, b), a, b)
-    prev = (phi_b, psi_b, use_b & cell)
-    if coarse_steps:
-        x, prev, slope0 = _secant_in_cell(
-            residual, cheap, coarse_steps, a, b, x, prev, slope0, lo, g_lo, log_lane, args
-        )
+    (a, b, _, _, found), x, prev, slope0, g_lo, log_lane = scan_then_secant(
+        residual, cheap, scan_points, coarse_steps, lo, hi, args
+    )
     if coarse is not None:
         pad = 1e-3 * (hi - lo) / (scan_points - 1)
         a = jnp.where(a > lo, jnp.maximum(a - pad, lo), a)
