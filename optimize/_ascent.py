@@ -17,21 +17,27 @@ gradient moved by 4e-12 relative, against outputs held to 1e-12.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import jax
 import jax.numpy as jnp
 import numpy as np
-import optax
 
 import jaxwheel as jw
 
 from ._evaluation import FIELDS, TRACE_COUNTS, Batcher, Progress
 from ._step import default_optimizer
 
+if TYPE_CHECKING:  # imported where a step is built or run (a sweep never loads optax)
+    import optax
+
 
 @jw.jit(static_argnames=("optimizer",), profile="latency")
 def _projected_update(grad, opt_state, v, v_lo, v_hi, *, optimizer):
     """One optax step of every start (rows of v) on the gradient ``grad``, projected onto
     [v_lo, v_hi]: (the new v, the new optimizer state)."""
+    import optax
+
     TRACE_COUNTS["projected_update"] += 1
     updates, opt_state = jax.vmap(optimizer.update)(grad, opt_state, v)
     return jnp.clip(optax.apply_updates(v, updates), v_lo, v_hi), opt_state

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import collections
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import optax
 
 from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
 
@@ -30,6 +30,9 @@ from ._evaluation import (
 from ._objectives import Objective
 from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum, scan_record
 from ._step import default_optimizer
+
+if TYPE_CHECKING:  # imported where a step is built or run (a sweep never loads optax)
+    import optax
 
 
 def _box(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:

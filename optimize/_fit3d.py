@@ -27,11 +27,11 @@ import functools
 import math
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import jax
 import jax.numpy as jnp
 import numpy as np
-import optax
 
 import jaxwheel as jw
 
@@ -42,6 +42,9 @@ from ._identifiability import IdentifiabilityWarning
 from ._param_maps import PARAM_UNITS, _logit
 from ._predict import Prediction, predict
 from ._wheel_json import wheel_to_json
+
+if TYPE_CHECKING:  # imported where a step is built or run (a sweep never loads optax)
+    import optax
 
 #: The 3-D model's recommended options: Ishigami et al. 2007's lateral shear, the
 #: side-wall (bulldozing) force, Ding et al. 2011's slip-sinkage, and the kinematic
@@ -114,6 +117,8 @@ def default_optimizer_3d() -> optax.GradientTransformation:
     """The default step rule of :func:`fit_3d`: ``optax.adam(0.05)`` on the coordinates u
     (0.05 in u is a 5 % step of a log-parametrised field). One object for every call:
     the optimiser is a static argument of the compiled step, so fits share its program."""
+    import optax
+
     return optax.adam(0.05)
 
 
@@ -290,6 +295,8 @@ def _step(u, state, base, wheel, arrays, names, options, optimizer):
     """One optax step of the loss of ``_loss_fn``: (u', state', L(u)). The rows, the base
     soil and the wheel are arguments, not constants: every fit with the same fitted
     fields, options, optimiser and row count runs one compiled program."""
+    import optax
+
     val, g = jax.value_and_grad(_loss_fn(names, base, wheel, options, arrays))(u)
     g = jnp.where(jnp.isfinite(g), g, 0.0)  # a lane's NaN gradient must not poison u
     upd, state = optimizer.update(g, state, u)

@@ -11,19 +11,24 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import TYPE_CHECKING
 
 import jax.numpy as jnp
 import numpy as np
-import optax
 
 import jaxwheel as jw
 
 from ._fit_problem import Problem
 from ._lm import cost as _cost
 
+if TYPE_CHECKING:  # imported where a step is built or run (a sweep never loads optax)
+    pass
+
 
 @functools.lru_cache(maxsize=8)
 def _adam(lr: float):
+    import optax
+
     opt = optax.adam(lr)
 
     @jw.jit

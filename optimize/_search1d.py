@@ -46,9 +46,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import optax
 
 import jaxwheel as jw
 from jaxwheel import Load, ModelOptions, Runner, Soil, Wheel, direct_call
@@ -60,6 +60,9 @@ from ._grid import objective_grid
 from ._objectives import Objective
 from ._result import OptimumResult, best_iterate, common_fields, no_optimum, optimum, scan_record
 from ._step import default_optimizer
+
+if TYPE_CHECKING:  # imported where a step is built or run (a sweep never loads optax)
+    import optax
 
 
 def _runs(ok: np.ndarray, rigid: np.ndarray) -> list[tuple[int, int]]:

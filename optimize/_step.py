@@ -8,11 +8,13 @@ builds the one they use when none is given.
 from __future__ import annotations
 
 import functools
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
-import optax
+
+if TYPE_CHECKING:  # imported where a step is built or run (a sweep never loads optax)
+    import optax
 
 #: Step factors of the sign-based optax step: grow while the gradient keeps its sign,
 #: halve when it flips. In one dimension this brackets the stationary point like a
@@ -53,6 +55,8 @@ def sign_step(
         step = jax.tree_util.tree_map(new_step, grads, state.prev, state.step)
         updates = jax.tree_util.tree_map(lambda g, s: -s * jnp.sign(g), grads, step)
         return updates, SignStepState(step=step, prev=grads)
+
+    import optax
 
     return optax.GradientTransformation(init, update)
 
