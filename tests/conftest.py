@@ -29,6 +29,9 @@ if not os.environ.get("JAXWHEEL_TEST_FULL_OPT"):
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
+# Locations with each operation's source line, not its whole traceback, as the CLI lowers
+# (cli.main sets it for the process anyway): smaller modules to lower and compile.
+jax.config.update("jax_include_full_tracebacks_in_locations", False)
 # The CLI tests call main() in-process: keep its compilation cache out of the user's home.
 os.environ.setdefault("JAXWHEEL_NO_CACHE", "1")
 #: The suite's own persistent compilation cache, one temporary folder per run shared by
