@@ -254,7 +254,7 @@ def cli(res: dict) -> list[str]:
         'Fresh processes. Bare import: `python -c "import jaxwheel"`, the better of two:'
         f" {c['bare_import_s']:.2f} s (of one such import, {b['jax_s']:.2f} s JAX and"
         f" {b['jaxwheel_own_s']:.2f} s jaxwheel's own modules, by `-X importtime`)."
-        " Cold: an empty `XDG_CACHE_HOME`; warm: the second of two identical runs."
+        " Cold: an empty `XDG_CACHE_HOME`; warm: the median of three runs, each after an identical run."
         f" Targets: warm ≤ {c['targets']['warm']}×, cold ≤ {c['targets']['cold']}× the bare import.",
         "",
         "| command | cold s (CPU s) | × import (CPU) | warm s (CPU s) | × import (CPU) |",
@@ -267,6 +267,13 @@ def cli(res: dict) -> list[str]:
                         f"{x['warm_s']:.2f} ({x['warm_cpu_s']:.2f})",
                         f"{x['warm_over_import']:.1f} ({x['warm_cpu_s'] / cpu:.1f})"))  # fmt: skip
     note = f"CPU: user + system seconds of the process; the bare import's is {cpu:.2f} s."
+    runs = "; ".join(
+        f"{x['command'].split(' --')[0]} " + ", ".join(f"{w:.2f}" for w in x["warm_runs_s"])
+        for x in c["commands"]
+        if "warm_runs_s" in x
+    )
+    if runs:
+        note += f" The warm runs, in s: {runs}."
     return out + ["", note + " On a loaded machine the wall times stretch more than the CPU times."]
 
 

@@ -10,7 +10,9 @@ exit, with the CPU seconds (user + system) it used beside it:
   denominator of every ratio);
 * **cold**: the command with ``XDG_CACHE_HOME`` pointed at a new, empty temporary
   directory (``JAXWHEEL_NO_CACHE`` unset), so that every cache starts empty;
-* **warm**: the second of two identical runs, the same command again on that cache.
+* **warm**: a run that follows an identical run, the same command again on that cache;
+  the median of :data:`WARM_RUNS` such runs (one run's wall time on this shared machine
+  moves by ±20 %, most of it in loading the stored programs).
 
 The targets are warm ≤ 2.5× and cold ≤ 10× the bare import. ``import_breakdown`` splits
 one bare import into NumPy, JAX and jaxwheel's own modules (``python -X importtime``).
@@ -49,6 +51,8 @@ COMMANDS = {
     ],
 }
 BARE_IMPORT = [sys.executable, "-c", "import jaxwheel"]
+#: Warm runs per command (each after an identical run); the median is reported.
+WARM_RUNS = 3
 TARGETS = dict(warm=2.5, cold=10.0)
 
 
@@ -80,22 +84,27 @@ def _cli(name: str, out_dir: str) -> list[str]:
 
 
 def _command(name: str, tmp: str, roots: list[str | None]) -> list[dict]:
-    """Two identical runs of one command per checkout on a new empty cache: cold, warm."""
+    """1 + WARM_RUNS identical runs of one command per checkout on a new empty cache: the
+    first is cold, the others warm (their median by wall time is reported)."""
     dirs = [(tempfile.mkdtemp(dir=tmp), tempfile.mkdtemp(dir=tmp)) for _ in roots]
     runs: list[list] = [[] for _ in roots]
-    for _ in range(2):
+    for _ in range(1 + WARM_RUNS):
         for i, (r, (cache, out)) in enumerate(zip(roots, dirs, strict=True)):
             runs[i].append(timed(_cli(name, out), _env(cache, r), r))
-    return [
-        dict(
-            command=" ".join(["jaxwheel", *COMMANDS[name]]),
-            cold_s=c[0],
-            cold_cpu_s=c[1],
-            warm_s=w[0],
-            warm_cpu_s=w[1],
+    out = []
+    for cold, *warm in runs:
+        median = sorted(warm)[len(warm) // 2]
+        out.append(
+            dict(
+                command=" ".join(["jaxwheel", *COMMANDS[name]]),
+                cold_s=cold[0],
+                cold_cpu_s=cold[1],
+                warm_s=median[0],
+                warm_cpu_s=median[1],
+                warm_runs_s=[w[0] for w in warm],
+            )
         )
-        for c, w in runs
-    ]
+    return out
 
 
 def _bare(tmp: str, roots: list[str | None]) -> list[tuple[float, float]]:
