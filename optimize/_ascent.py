@@ -82,8 +82,11 @@ def ascent(
     w = np.asarray(weight, dtype)
     static = dict(optimizer=optimizer)
     # The default step rule is one object per process; another transformation has no
-    # name that holds across processes, so its programs are compiled as usual.
-    static_key = "default optimizer" if optimizer is default_optimizer() else None
+    # name that holds across processes, so its programs are compiled as usual. The key
+    # names optax's version: these programs hold its code (optax.apply_updates).
+    import optax
+
+    static_key = f"default optimizer, optax {optax.__version__}" if optimizer is default_optimizer() else None
     state = batcher.runner(_init_state, (v,), static, static_key)
     hist: dict[str, list] = {"u": [], "score": [], "ok": [], "grad_u": [], "ev": []}
     for it in range(max_iter):

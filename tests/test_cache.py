@@ -233,16 +233,13 @@ def test_program_key_changes_with_source_versions_flags_and_arguments(monkeypatc
 def test_program_key_does_not_change_when_optax_is_imported(monkeypatch):
     """The optimisers import optax at their first step, in the middle of a run: the key of
     a program called before and after must be the same (a changed key would compile the
-    program a second time), so the key names optax's installed version either way."""
-    import importlib.metadata
-
+    program a second time). The optax steps name optax's version in their static key."""
     with monkeypatch.context() as m:  # as before the first step: optax not imported
         m.delitem(sys.modules, "optax", raising=False)
         before = _program_store._versions()
     import optax  # noqa: F401
 
     assert _program_store._versions() == before
-    assert f"optax {importlib.metadata.version('optax')}" in before
 
 
 def test_source_fingerprint_follows_an_edit(tmp_path):

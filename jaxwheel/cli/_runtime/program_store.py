@@ -25,7 +25,6 @@ skipped with a warning and the program is compiled instead.
 from __future__ import annotations
 
 import contextlib
-import functools
 import os
 import threading
 from pathlib import Path
@@ -60,17 +59,6 @@ def _source_fingerprint(folders: tuple[str, ...]) -> str:
     return _FINGERPRINT[folders]
 
 
-@functools.cache
-def _installed_version(distribution: str) -> str:
-    """The installed version of ``distribution`` from its metadata (no import), or "none"."""
-    from importlib import metadata
-
-    try:
-        return metadata.version(distribution)
-    except metadata.PackageNotFoundError:
-        return "none"
-
-
 def _versions() -> str:
     import sys
 
@@ -80,9 +68,9 @@ def _versions() -> str:
 
     versions = [f"python {sys.version}", f"jax {jax.__version__}", f"jaxlib {jaxlib.__version__}"]
     versions.append(f"numpy {np.__version__}")
-    # optax's version whether or not it is imported yet (the optimisers import it at their
-    # first step): a key must not change within a run.
-    versions.append(f"optax {_installed_version('optax')}")
+    # Not optax's: the optimisers import it at their first step, and a key must not change
+    # within a run; the programs with optax code in them name its version in their own
+    # static key (optimize._ascent).
     device = jax.devices()[0]
     versions.append(f"{device.platform} {device.device_kind}")
     flags = ("jax_enable_x64", "jax_default_matmul_precision", "jax_numpy_rank_promotion")
