@@ -146,9 +146,9 @@ def run(args) -> int:
     best = optimum_wheel(wheel, res)
     max_slip = 0.6 if args.max_slip is None else args.max_slip
     # The rover figures (operating slip, energy per metre, steepest slope) where a rover
-    # is described: they are a second program, which would double a warm run's time
-    # for a question the pressure search does not ask (``--rover-mass W/g --wheels 1``
-    # gives them for a single wheel's load).
+    # is described: they are a second stored program (about 1 s of a warm run, 17 s of
+    # a cold one) for a question the pressure search does not ask
+    # (``--rover-mass W/g --wheels 1`` gives them for a single wheel's load).
     rover = rover_at(sc, best, lc, options, max_slip, cached_call) if res.valid and lc.is_rover else None
     case = case_record(sc, lc, options)
     _print_table(res, sc, lc, best, rover, elapsed, grid_cost=400 * objective.cost)
