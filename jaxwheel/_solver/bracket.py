@@ -13,8 +13,8 @@ that cell, keeping it bracketed:
   evaluation a step (the dynamic solve's default). Its scan and first secant steps run
   as one loop over one traced copy of the residual (:func:`scan_then_secant`): the same
   points in the same order as a vmapped scan followed by a loop, with one copy of the
-  model fewer in the program (the dynamic solve's gradient: HLO text 0.73 → 0.66 MB,
-  values unchanged bit for bit).
+  model fewer in the program (docs/development.md, "One traced copy of the model per
+  solver stage").
 
 The staged finders may run the scan and their first steps on a cheaper residual
 (``coarse`` options, e.g. a lower quadrature order) and polish on the residual itself.

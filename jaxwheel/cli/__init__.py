@@ -110,8 +110,9 @@ def main(argv: list[str] | None = None) -> int:
 
     jax.config.update("jax_enable_x64", True)
     # MLIR locations with the source line of each operation only, not its whole Python
-    # traceback: the tracebacks are a fifth of a stored program's bytes, and loading a
-    # program is most of a warm run (docs/development.md, "CLI start-up").
+    # traceback: the tracebacks are a tenth to a sixth of a stored program's bytes, and
+    # loading a program is most of a warm run (docs/development.md, "One traced copy of
+    # the model per solver stage").
     jax.config.update("jax_include_full_tracebacks_in_locations", False)
     argv = sys.argv[1:] if argv is None else list(argv)
     # A run of a sub-command parses with that one registered; anything else (--help, no
