@@ -144,7 +144,9 @@ def test_max_load_matches_fine_scan(soil):
 #: at θ_f = 82.9°), falls to 237.0 kN and rises to 255.8 kN at θ_f = 90°. "missed": the
 #: maximum (54.85 kN at 85.8°) lies above F_z at the axle (50.57 kN).
 #: The deep and missed lanes carry more than the property tests' loads (W ≤ 10 kN): such
-#: curves need a large wheel deep in a stiff soil.
+#: curves need a large wheel deep in a stiff soil. "dip" (a property-test draw): F_z
+#: crosses W = 1.314 N at θ_f = 7.07°, falls back below it at 8.31° and crosses again at
+#: 13.2°; between the scan points around 13.2° the residual first falls, then rises.
 NON_MONOTONE = {
     "bump": (
         dict(c=66700.71, phi=0.3218995, k_c=26787.87, k_phi=50379.55, n=1.261956, k=0.03074325,
@@ -161,6 +163,11 @@ NON_MONOTONE = {
              lam=0.4036934, a_0=0.4653405, a_1=0.08877257),
         1.408885, 0.8049332, -0.3798646,
     ),
+    "dip": (
+        dict(c=32147.77, phi=0.6846954, k_c=6207.214, k_phi=236772.3, n=1.5, k=0.01,
+             lam=0.3324840, a_0=0.40799, a_1=0.1605944),
+        1.0, 0.6662445, -0.1448793,
+    ),
 }  # fmt: skip
 #: (case, W [N], the library returns the smallest root); the loads below the first maximum
 #: give two or three roots (bump) or one root on a non-monotone curve (deep).
@@ -172,6 +179,7 @@ LANES = [
     ("bump", 1.513, False),
     ("deep", 250690.0, False),
     ("missed", 52700.0, False),
+    ("dip", 1.314105, False),
 ]
 THETA_FINE = np.linspace(0.0, math.pi / 2, 20001)[1:]
 
@@ -221,9 +229,22 @@ def test_root_window_within_one_scan_cell_is_missed(non_monotone, i):
     (window θ_f 5.02°–5.53°, between the scan points 2.7° and 6.0°) returns the root at
     54.6° instead of 5.02°; "deep" at W = 250.69 kN (window 81.5°–83.9°) returns 89.2°
     instead of 81.5°; "missed" at W = 52.7 kN (window 82.0°–88.9°, above F_z at every
-    scan point) reports no dynamic equilibrium. Strict: turns red when the scan resolves
-    them."""
+    scan point) reports no dynamic equilibrium; "dip" (window 7.07°–8.31°) returns the
+    root at 13.2°. Strict: turns red when the scan resolves them."""
     p, roots, F, _ = _lane_roots(non_monotone, i)
     assert roots.size >= 2 and F.max() >= LANES[i][1]
     assert bool(p.validity.dynamic_equilibrium[i])
     assert float(p.theta_f[i]) == pytest.approx(roots[0], abs=np.diff(THETA_FINE)[0])
+
+
+def test_root_in_a_cell_where_the_residual_dips_converges(non_monotone):
+    """In the scan cell of the root the "dip" lane's residual first falls (to −0.42 N from
+    −0.35 N), then rises through 0: the secant steps bisect where the residual fell between
+    two iterates, and the root returned balances the independent F_z. It is the third root
+    (the first window lies within one scan cell: the xfail above)."""
+    i = next(k for k, lane in enumerate(LANES) if lane[0] == "dip")
+    p, roots, F, geo = _lane_roots(non_monotone, i)
+    W = LANES[i][1]
+    assert bool(p.validity.dynamic_equilibrium[i]) and roots.size == 3
+    assert float(p.theta_f[i]) == pytest.approx(roots[2], abs=np.diff(THETA_FINE)[0])
+    assert ref.vertical_force_quad(float(p.theta_f[i]), *geo) == pytest.approx(W, rel=1e-6)

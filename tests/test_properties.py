@@ -12,7 +12,8 @@ wheels, shape ``(BATCH,)``). Draws are derandomised (reproducible); the number o
 examples of each property is in its ``@settings``.
 
 What is checked against the independent numpy/scipy model in ``robust_reference.py``:
-the static flags (feasible, rigid, bottomed out), δ_t and max_load, the dynamic flag
+the static flags (feasible, rigid, bottomed out), δ_t and max_load (the largest load
+on the library's documented scan, and never above the true maximum), the dynamic flag
 (an F_z = W root below the axle), F_z at the solved θ_f. Draws whose load lies within
 the resolution band of the library's coarse bracket scan are left out of the flag checks
 and counted (``MAX_BAND``: none fall in it); lanes where a root pair lies inside one cell
@@ -46,8 +47,9 @@ FZ_TOL_BRAKING = 2e-4
 #: margins (the true maximum of F_z above the scan's largest value) is 0 on every lane, as
 #: F_z rises to the axle there. Lanes where it does not: tests/test_core_balance.py.
 MAX_BAND = 2
-#: max_load (the 2 × 128-point static scan) below the independent maximum: at most 2.0e-5.
-MAX_LOAD_TOL = 1e-4
+#: Points in each of the two brackets of the library's static scan, whose largest value
+#: ``max_load`` is (``StaticState.max_load``: a 2 × 128-point scan of θ_t split at the kink).
+STATIC_SCAN_POINTS = 128
 OPTIONS = jw.ModelOptions()
 #: Scan points of the static checks' exclusion band: coarser than the library's 2 × 128-point
 #: static scan, so the band excluded is a superset of the library's (the value the static
@@ -169,6 +171,14 @@ def _check_finite_and_balanced(p, load, slip):
     np.testing.assert_array_equal(np.asarray(v.slip_in_range), np.abs(slip) <= 1)
 
 
+def _static_scan_points(D: float, b: float) -> np.ndarray:
+    """θ_t of the library's static scan: ``STATIC_SCAN_POINTS`` points on [0.5°, θ_kink]
+    and on [θ_kink, 90°], θ_kink = asin(b/D) (l_t = b; 90° for b ≥ D)."""
+    kink = min(max(math.asin(min(b / D, 1.0)), ref.RIGID_CUT), math.pi / 2)
+    brackets = ((ref.RIGID_CUT, kink), (kink, math.pi / 2))
+    return np.concatenate([np.linspace(lo, hi, STATIC_SCAN_POINTS) for lo, hi in brackets])
+
+
 def _scan_band(values_on_scan: np.ndarray, fine_max: float) -> tuple[float, float]:
     """Loads W for which a bracket scan may miss an existing root: between the largest
     value the library's coarse scan sees and the true maximum (with a 1e-3 margin)."""
@@ -247,13 +257,11 @@ def test_flexible_wheels(designs):
             assert bool(v.static_equilibrium[i]) == r["feasible"], (i, r)
             checked["static"] += 1
         if not r["rigid"] and not bool(v.rigid[i]):
-            # max_load: the library's 2 x 128-point scan is a lower bound of the true maximum.
+            # max_load: the largest F_z0 on the library's scan (the independent F_z0 on the
+            # same points), never above the true maximum (the reference's refined one).
             ml = float(p.static.max_load[i])
-            assert r["max_load"] * (1 - MAX_LOAD_TOL) <= ml <= r["max_load"] * (1 + 1e-9), (
-                i,
-                ml,
-                r["max_load"],
-            )
+            on_scan = float(ref.static_load(_static_scan_points(D, b), *args).max())
+            assert on_scan * (1 - 1e-9) <= ml <= r["max_load"] * (1 + 1e-9), (i, ml, on_scan, r["max_load"])
             no_root = not math.isfinite(r["theta_t"])
             if not bool(v.static_equilibrium[i]) and not in_band and no_root:
                 # The reason text points at max_load: it must explain the flag where there is

@@ -210,9 +210,14 @@ def _secant_step(state, g, lo, g_lo, log_lane, slack):
     # A fresh slope only from points more than a few ulps apart: two iterates at the
     # root to rounding give a slope of noise, which the next (chord) step would use.
     apart = jnp.abs(d_phi) > 16 * jnp.finfo(x.dtype).eps * (jnp.abs(phi) + jnp.abs(phi_p))
-    fresh = jnp.where(use & use_p & apart, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
+    paired = use & use_p & apart
+    fresh = jnp.where(paired, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
     slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
-    ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g)
+    # A residual that fell between the last two iterates below the root (a dip in the
+    # cell): a chord step with the earlier slope would creep down the dip by |g|/slope
+    # a step, so the bracket is bisected instead.
+    dip = paired & (fresh <= 0) & (g < 0)
+    ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g) & ~dip
     x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
     inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
     # Bisection: geometric on a log lane once a point below the root is known (the
@@ -248,9 +253,9 @@ def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, lo
     Each step evaluates g at x, narrows the bracket with it, and moves to the root of the
     line through the last two evaluations (``prev`` = (φ, ψ, usable) of the one before; in
     log coordinates on a first-cell lane, :func:`_secant_coordinates`); without a usable
-    pair it keeps the last slope (a chord step), and a step that leaves the bracket, or a
-    slope that is not positive, bisects the bracket instead (geometrically on a log
-    lane). Superlinear (order 1.6) on a smooth cell, one plain evaluation a step (a
+    pair it keeps the last slope (a chord step), and a step that leaves the bracket, a
+    slope that is not positive, or a residual that fell between two iterates below the
+    root bisects the bracket instead (geometrically on a log lane). Superlinear (order 1.6) on a smooth cell, one plain evaluation a step (a
     Newton step costs a JVP, 2–3 of them).
     Returns (the next estimate, the last (φ, ψ, usable), the last slope).
     """
