@@ -31,8 +31,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def _scan(g, lo, hi, scan_points):
-    """First cell [a, b] of a ``scan_points`` scan with g(a) < 0 ≤ g(b); (a, b, ga, gb, found)."""
+def _scan(g, lo, hi, scan_points, with_g_lo=False):
+    """First cell [a, b] of a ``scan_points`` scan with g(a) < 0 ≤ g(b); (a, b, ga, gb, found),
+    and g(lo) (the scan's first value) after them with ``with_g_lo``."""
     t = np.linspace(0.0, 1.0, scan_points)
     xs = lo[:, None] + (hi - lo)[:, None] * t
     gs = np.stack([g(xs[:, i]) for i in range(scan_points)], axis=1)
@@ -41,7 +42,8 @@ def _scan(g, lo, hi, scan_points):
     first = np.argmax(nonneg, axis=1)
     rows = np.arange(lo.shape[0])
     i0 = np.maximum(first - 1, 0)
-    return xs[rows, i0], xs[rows, first], gs[rows, i0], gs[rows, first], found
+    cell = (xs[rows, i0], xs[rows, first], gs[rows, i0], gs[rows, first], found)
+    return (*cell, gs[:, 0]) if with_g_lo else cell
 
 
 def first_root(g, lo, hi, scan_points, refine_steps):
@@ -131,7 +133,7 @@ def _secant_target(phi, psi, slope, lo, log_lane):
     return np.where(log_lane, lo + np.exp(np.clip(phi_new, -745.0, 80.0)), phi_new)
 
 
-def _secant_in_cell(g_fn, steps, a, b, x, prev, slope, lo, g_lo, log_lane):
+def _secant_in_cell(g_fn, steps, a, b, x, prev, slope, lo, g_lo, log_lane, fall_tol):
     """``steps`` safeguarded secant steps from x in [a, b], plain evaluations (jaxwheel
     ``_secant_in_cell``); (estimate, last (φ, ψ, usable), last slope)."""
     slack = 4 * np.finfo(float).eps * (np.abs(a) + np.abs(b))
@@ -149,9 +151,13 @@ def _secant_in_cell(g_fn, steps, a, b, x, prev, slope, lo, g_lo, log_lane):
         # A fresh slope only from points more than a few ulps apart: two iterates at the
         # root to rounding give a slope of noise, which the next (chord) step would use.
         apart = np.abs(d_phi) > 16 * np.finfo(x.dtype).eps * (np.abs(phi) + np.abs(phi_p))
-        fresh = np.where(use & use_p & apart, (psi - psi_p) / np.where(apart, d_phi, 1.0), slope)
+        paired = use & use_p & apart
+        fresh = np.where(paired, (psi - psi_p) / np.where(apart, d_phi, 1.0), slope)
         slope = np.where((fresh > 0) & np.isfinite(fresh), fresh, slope)
-        ok = use & (slope > 0) & np.isfinite(slope) & np.isfinite(g)
+        # A dip: the residual falls towards larger x below the root, by more than rounding.
+        change = np.where(log_lane, -g_lo * (np.exp(psi) - np.exp(psi_p)), psi - psi_p)
+        dip = paired & (fresh <= 0) & (g < 0) & (np.abs(change) > fall_tol)
+        ok = use & (slope > 0) & np.isfinite(slope) & np.isfinite(g) & ~dip
         x_new = _secant_target(phi, psi, np.where(ok, slope, 1.0), lo, log_lane)
         secant = ok & (x_new >= a - slack) & (x_new <= b + slack)
         # Bisection: geometric on a log lane once a point below the root is known.
@@ -168,8 +174,10 @@ def first_root_secant(g, lo, hi, scan_points, secant_steps, coarse_g, coarse_ste
     ``g`` in the widened scan cell, the first a chord step with the coarse slope
     (jaxwheel ``_solver.bracket.bracket_and_secant``); plain evaluations only; (x, found)."""
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        a, b, ga, gb, found = _scan(coarse_g, lo, hi, scan_points)
+        a, b, ga, gb, found, g_scan_lo = _scan(coarse_g, lo, hi, scan_points, with_g_lo=True)
         g_lo = np.where(a > lo, 0.0, ga)  # g(lo) when the cell starts at lo
+        # The least fall that counts as a dip: √ε |g(lo)| (jaxwheel ``_fall_tolerance``).
+        fall_tol = np.sqrt(np.finfo(float).eps) * np.abs(g_scan_lo)
         log_lane = (a <= lo) & (ga < 0)
         den = gb - ga
         cell = den > 0
@@ -180,10 +188,12 @@ def first_root_secant(g, lo, hi, scan_points, secant_steps, coarse_g, coarse_ste
         x = np.clip(np.where(np.isfinite(x), x, b), a, b)
         prev = (phi_b, psi_b, use_b & cell)
         if coarse_steps:
-            x, prev, slope = _secant_in_cell(coarse_g, coarse_steps, a, b, x, prev, slope, lo, g_lo, log_lane)
+            x, prev, slope = _secant_in_cell(
+                coarse_g, coarse_steps, a, b, x, prev, slope, lo, g_lo, log_lane, fall_tol
+            )
         pad = 1e-3 * (hi - lo) / (scan_points - 1)
         a = np.where(a > lo, np.maximum(a - pad, lo), a)
         b = np.minimum(b + pad, hi)
         prev = (prev[0], prev[1], np.zeros_like(prev[2]))  # a coarse value: chord first
-        x, _, _ = _secant_in_cell(g, secant_steps, a, b, x, prev, slope, lo, g_lo, log_lane)
+        x, _, _ = _secant_in_cell(g, secant_steps, a, b, x, prev, slope, lo, g_lo, log_lane, fall_tol)
     return np.where(found, x, hi), found

@@ -48,11 +48,12 @@ def rigid_max_load(k_c, k_phi, n, D, b):
 def flexible_static(W, c, phi, k_c, k_phi, n, D, b, P_w, grid=4001):
     """Independent static solve of a flexible wheel on a fine θ_t grid plus brentq.
 
-    Returns a dict: ``rigid`` (F_z0(0.5°) ≥ W), ``F_cut``, ``max_load`` (max of F_z0 over
-    the grid), ``theta_t``/``delta_t`` (smallest root, NaN if none), ``feasible`` (a root exists and its
-    static sinkage z0 + δ_t is above the axle) and ``margin``: the
-    smallest relative distance of W to the quantities the flags compare it with, so a
-    test can skip draws too close to a decision boundary.
+    Returns a dict: ``rigid`` (F_z0(0.5°) ≥ W), ``F_cut``, ``max_load`` (max of F_z0: the
+    grid's, refined around its best point, and F_z0 at the kink l_t = b),
+    ``theta_t``/``delta_t`` (smallest root, NaN if none), ``feasible`` (a root exists and
+    its static sinkage z0 + δ_t is above the axle) and ``margin``: the smallest relative
+    distance of W to the quantities the flags compare it with, so a test can skip draws
+    too close to a decision boundary.
     """
     args = (c, phi, k_c, k_phi, n, D, b, P_w)
     thetas = np.linspace(RIGID_CUT, math.pi / 2, grid)
@@ -65,6 +66,8 @@ def flexible_static(W, c, phi, k_c, k_phi, n, D, b, P_w, grid=4001):
         lambda t: -static_load(t, *args), bounds=(lo, hi), method="bounded", options=dict(xatol=1e-13)
     )
     F_max = max(float(F[k]), -float(best.fun))
+    if b < D:  # F_z0 has a kink at l_t = b (eq 4 switches L), where its maximum may sit
+        F_max = max(F_max, float(static_load(math.asin(b / D), *args)))
     out = dict(rigid=F_cut >= W, F_cut=F_cut, max_load=F_max, theta_t=math.nan, delta_t=math.nan)
     margins = [abs(F_cut - W) / W, abs(F_max - W) / W]
     if out["rigid"]:

@@ -195,10 +195,11 @@ def _secant_target(phi, psi, slope, lo, log_lane):
     return jnp.where(log_lane, lo + jnp.exp(jnp.clip(phi_new, -745.0, 80.0)), phi_new)
 
 
-def _secant_step(state, g, lo, g_lo, log_lane, slack):
+def _secant_step(state, g, lo, g_lo, log_lane, tols):
     """One safeguarded secant step of :func:`_secant_in_cell` from the evaluation g = g(x):
     the bracket narrowed by it, the next point, the last coordinates and slope, the best
-    iterate so far and whether the step was a secant one (not a bisection)."""
+    iterate so far and whether the step was a secant one (not a bisection). ``tols`` =
+    (:func:`_slack`, :func:`_fall_tolerance`)."""
     a, b, x, (phi_p, psi_p, use_p), slope, best_x, best_g, _ = state
     better = jnp.abs(g) < best_g  # False for a NaN g
     best_x, best_g = jnp.where(better, x, best_x), jnp.where(better, jnp.abs(g), best_g)
@@ -213,10 +214,12 @@ def _secant_step(state, g, lo, g_lo, log_lane, slack):
     paired = use & use_p & apart
     fresh = jnp.where(paired, (psi - psi_p) / jnp.where(apart, d_phi, 1.0), slope)
     slope = jnp.where((fresh > 0) & jnp.isfinite(fresh), fresh, slope)
-    # A residual that fell between the last two iterates below the root (a dip in the
-    # cell): a chord step with the earlier slope would creep down the dip by |g|/slope
-    # a step, so the bracket is bisected instead.
-    dip = paired & (fresh <= 0) & (g < 0)
+    # A residual that falls towards larger x below the root (a dip in the cell), by more
+    # than rounding: a chord step with the earlier slope would creep down the dip by
+    # |g|/slope a step, so the bracket is bisected instead.
+    slack, fall_tol = tols
+    change = jnp.where(log_lane, -g_lo * (jnp.exp(psi) - jnp.exp(psi_p)), psi - psi_p)
+    dip = paired & (fresh <= 0) & (g < 0) & (jnp.abs(change) > fall_tol)
     ok = use & (slope > 0) & jnp.isfinite(slope) & jnp.isfinite(g) & ~dip
     x_new = _secant_target(phi, psi, jnp.where(ok, slope, 1.0), lo, log_lane)
     inside = ok & (x_new >= a - slack) & (x_new <= b + slack)
@@ -247,7 +250,14 @@ def _slack(a, b):
     return 4 * jnp.finfo(a.dtype).eps * (jnp.abs(a) + jnp.abs(b))
 
 
-def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, log_lane, args):
+def _fall_tolerance(g_scale):
+    """√ε |g(lo)|: the least fall of the residual between two iterates that counts as a
+    dip of :func:`_secant_step` (the balance check's tolerance; rounding falls are far
+    smaller). g(lo) is the residual's scale (−W for the sinkage solves)."""
+    return jnp.sqrt(jnp.finfo(g_scale.dtype).eps) * jnp.abs(g_scale)
+
+
+def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, log_lane, fall_tol, args):
     """``steps`` safeguarded secant steps from x in the bracket [a, b]: plain evaluations.
 
     Each step evaluates g at x, narrows the bracket with it, and moves to the root of the
@@ -255,14 +265,15 @@ def _secant_in_cell(residual, options, steps, a, b, x, prev, slope, lo, g_lo, lo
     log coordinates on a first-cell lane, :func:`_secant_coordinates`); without a usable
     pair it keeps the last slope (a chord step), and a step that leaves the bracket, a
     slope that is not positive, or a residual that fell between two iterates below the
-    root bisects the bracket instead (geometrically on a log lane). Superlinear (order 1.6) on a smooth cell, one plain evaluation a step (a
-    Newton step costs a JVP, 2–3 of them).
+    root (by more than ``fall_tol``, :func:`_fall_tolerance`) bisects the bracket instead
+    (geometrically on a log lane). Superlinear (order 1.6) on a smooth cell, one plain
+    evaluation a step (a Newton step costs a JVP, 2–3 of them).
     Returns (the next estimate, the last (φ, ψ, usable), the last slope).
     """
-    slack = _slack(a, b)
+    tols = (_slack(a, b), fall_tol)
 
     def step(_, state):
-        return _secant_step(state, residual(state[2], args, options), lo, g_lo, log_lane, slack)
+        return _secant_step(state, residual(state[2], args, options), lo, g_lo, log_lane, tols)
 
     state = jax.lax.fori_loop(0, steps, step, _secant_state(a, b, x, prev, slope))
     return _secant_result(state)
@@ -299,7 +310,8 @@ def scan_then_secant(residual, options, scan_points, steps, lo, hi, args):
     first cell as one loop over one traced copy of the residual: iteration k <
     ``scan_points`` evaluates the k-th scan point (the same points, in order), the later
     ones the secant points. Returns the cell (a, b, g(a), g(b), found), the estimate,
-    the last (φ, ψ, usable), the slope, g(lo) and the log-lane flag: the values of
+    the last (φ, ψ, usable), the slope, g(lo) of the secant coordinates, the log-lane flag
+    and the dip tolerance (:func:`_fall_tolerance` of the scan's g(lo)): the values of
     :func:`scan` followed by :func:`_secant_in_cell`, with the model traced once instead
     of twice (a vmapped scan and a loop body)."""
     dtype = lo.dtype
@@ -313,16 +325,16 @@ def scan_then_secant(residual, options, scan_points, steps, lo, hi, args):
         cell0,
         start0,
         _secant_state(zero, zero, zero, start0[1], zero),
-        zero,
+        (zero, zero),
     )
 
     def body(k, carry):
-        gs, cell, start, sec, slack = carry
+        gs, cell, start, sec, tols = carry
         scanning = k < scan_points
         i = jnp.minimum(k, scan_points - 1)
         g = residual(jnp.where(scanning, xs[i], sec[2]), args, options)
         gs = jnp.where(scanning, gs.at[i].set(g), gs)
-        stepped = _secant_step(sec, g, lo, start[3], start[4], slack)  # (g(lo), log lane)
+        stepped = _secant_step(sec, g, lo, start[3], start[4], tols)  # (g(lo), log lane)
         sec = jax.tree_util.tree_map(lambda old, new: jnp.where(scanning, old, new), sec, stepped)
         # After the scan's last point: its first cell and the state of the first step.
         new_cell = first_cell(xs, gs)
@@ -331,11 +343,12 @@ def scan_then_secant(residual, options, scan_points, steps, lo, hi, args):
         new_sec = _secant_state(a, b, new_start[0], new_start[1], new_start[2])
         ends = k == scan_points - 1
         pick = lambda new, old: jax.tree_util.tree_map(lambda n, o: jnp.where(ends, n, o), new, old)  # noqa: E731
-        return gs, pick(new_cell, cell), pick(new_start, start), pick(new_sec, sec), pick(_slack(a, b), slack)
+        new_tols = (_slack(a, b), _fall_tolerance(gs[0]))
+        return gs, pick(new_cell, cell), pick(new_start, start), pick(new_sec, sec), pick(new_tols, tols)
 
-    _, cell, start, sec, _ = jax.lax.fori_loop(0, scan_points + steps, body, carry0)
+    _, cell, start, sec, tols = jax.lax.fori_loop(0, scan_points + steps, body, carry0)
     x, prev, slope = _secant_result(sec) if steps else (start[0], start[1], start[2])
-    return cell, x, prev, slope, start[3], start[4]
+    return cell, x, prev, slope, start[3], start[4], tols[1]
 
 
 def bracket_and_secant(residual, options, scan_points, steps, lo, hi, args, coarse, coarse_steps):
@@ -347,7 +360,7 @@ def bracket_and_secant(residual, options, scan_points, steps, lo, hi, args, coar
     # a chord step with the cheap residual's last slope (a secant through one cheap and
     # one exact value would carry their difference into the slope).
     cheap = options if coarse is None else coarse
-    (a, b, _, _, found), x, prev, slope0, g_lo, log_lane = scan_then_secant(
+    (a, b, _, _, found), x, prev, slope0, g_lo, log_lane, fall_tol = scan_then_secant(
         residual, cheap, scan_points, coarse_steps, lo, hi, args
     )
     if coarse is not None:
@@ -355,5 +368,7 @@ def bracket_and_secant(residual, options, scan_points, steps, lo, hi, args, coar
         a = jnp.where(a > lo, jnp.maximum(a - pad, lo), a)
         b = jnp.minimum(b + pad, hi)
         prev = (prev[0], prev[1], jnp.zeros_like(prev[2]))  # a cheap value: chord first
-    x, _, _ = _secant_in_cell(residual, options, steps, a, b, x, prev, slope0, lo, g_lo, log_lane, args)
+    x, _, _ = _secant_in_cell(
+        residual, options, steps, a, b, x, prev, slope0, lo, g_lo, log_lane, fall_tol, args
+    )
     return jnp.where(found, x, hi), found
