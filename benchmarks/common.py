@@ -46,7 +46,7 @@ class Options:
     coarse_order: int = 8
     coarse_steps: int = 6
     newton_steps: int = 2
-    secant_coarse_steps: int = 6
+    secant_coarse_steps: int = 7
     secant_steps: int = 3
 
     def __post_init__(self) -> None:

@@ -194,6 +194,33 @@ def test_braking_lane_with_a_convex_cell_is_solved():
         assert abs(float(new.Fz) - 1.7538862853741009) <= 1e-10 * 1.7538862853741009, solver
 
 
+def test_driving_lane_with_a_steep_power_law_cell_is_solved():
+    # A lane 12 + 6 coarse secant steps left 2.1e-8 W from balance (above the check's
+    # sqrt(eps) W: "not found"; tests/test_properties.py found it): a light load on a large
+    # wheel in a stiff soil, F_z rising by 10^6 over the scan, steeply convex across the
+    # second cell. The 32-point Illinois solver solves it; the default gives the same root.
+    soil = jw.Soil(
+        c=17065.97480864195,
+        phi=0.5868713367777563,
+        k_c=215.07265029026007,
+        k_phi=2923516.9824715136,
+        n=1.261541176139481,
+        k=0.013225160659984275,
+        lam=0.10274119245631266,
+        a_0=0.35194126449018237,
+        a_1=0.06589380993005713,
+    )
+    D = 1.3156619582633726
+    h = D / 2 * 0.43767978970810006
+    wheel = jw.Wheel(D=D, b=0.7452724199799142 * D, P_w=326.3816966254236, h=h, k_e=0.0)
+    load, slip = jw.Load(W=1.0), 6.458227736921931e-08
+    old = jw.performance(soil, wheel, load, slip, options=ILLINOIS)
+    new = jw.performance(soil, wheel, load, slip)
+    assert bool(old.valid) and bool(new.valid)
+    assert float(new.z) == pytest.approx(float(old.z), rel=1e-12)
+    assert abs(float(new.Fz) - 1.0) <= 1e-10
+
+
 def test_residual_force_is_the_sections_vertical_force(paper):
     """The dynamic residual's F_z (``vertical_force``: only the integrals F_z needs) is
     ``section_forces``' F_z, on flexible, rigid, driving and braking lanes and on rut

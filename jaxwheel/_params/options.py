@@ -104,7 +104,7 @@ class ModelOptions:
     newton_steps: int = 2
     coarse_order: int = 8
     coarse_steps: int = 6
-    secant_coarse_steps: int = 6
+    secant_coarse_steps: int = 7
     secant_steps: int = 3
     trig: str = "auto"
     stress: str = "wong-reece"
