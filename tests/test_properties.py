@@ -381,13 +381,18 @@ COHESIONLESS_ST = DESIGN_ST.map(lambda d: {**d, "soil": {**d["soil"], "c": 0.0, 
 )
 def test_drawbar_pull_rises_with_slip(rigid, designs, slips):
     """DP(s) is non-decreasing for driving slips 0 ≤ s ≤ 1 (5 examples × 12 designs × 4
-    slips, each of flexible and rigid wheels) on cohesionless soils with a_1 = 0.
+    slips, each of flexible and rigid wheels) on cohesionless soils with a_1 = 0, except
+    where the independent quadrature of eqs 13–15 at the library's θ_f falls as well.
 
     Not in general: with a_1 > 0 the stress peak θ_m = (a_0 + a_1 s) θ_f moves toward
     the entry with slip, and with c > 0 the shear lift reduces the sinkage and the
     cohesive thrust with it; both make DP fall with slip in ~10% of the published-range
-    draws. That is the model's equations (the library agrees with the independent
-    quadrature there, see ``test_drawbar_pull_can_fall_with_slip``), not a bug.
+    draws. On these soils too, where the shear is saturated (j ≫ k over the patch) H
+    stops growing with slip, and the shear lift's small loss of sinkage makes H and DP
+    fall, by ~1e-4 (e.g. φ = 45°, k = 16 mm, z = 0.9 r: DP 3826.51 → 3826.20 N from
+    s = 0.16 to 0.99). That is the model's equations (the library agrees with the
+    independent quadrature there, see also ``test_drawbar_pull_can_fall_with_slip``),
+    not a bug; every fall is checked against the quadrature.
     """
     soil, wheel, load, slip = _batch(_rows(designs, "slip", slips), rigid=rigid)
     p = _np(jw.performance(soil, wheel, load, slip))
@@ -395,11 +400,40 @@ def test_drawbar_pull_rises_with_slip(rigid, designs, slips):
     ok = np.asarray(p.valid).reshape(DESIGNS_PER_ROW, 4)
     rows = 0
     for i in range(DESIGNS_PER_ROW):
+        lanes = 4 * i + np.flatnonzero(ok[i])
+        if lanes.size < 2:
+            continue
+        rows += 1
         dp = DP[i][ok[i]]
-        if dp.size >= 2:
-            rows += 1
-            assert np.all(np.diff(dp) >= -1e-9 * np.abs(dp).max()), (i, dp, slip.reshape(-1, 4)[i])
+        for j in np.flatnonzero(np.diff(dp) < -1e-9 * np.abs(dp).max()):
+            # A fall: the independent H − R_c at both lanes (R_w is the static state's,
+            # the same at every slip) falls by as much, to the 1e-6 of the forces' check.
+            (h0, r0), (h1, r1) = (
+                _reference_traction(p, soil, wheel, load, slip, k) for k in lanes[j : j + 2]
+            )
+            fall = (h1 - r1) - (h0 - r0)
+            assert fall < 0 and abs(dp[j + 1] - dp[j] - fall) <= 1e-6 * (h0 + r0), (i, dp, fall)
     assert rows >= DESIGNS_PER_ROW // 6  # not vacuous (about half the random rows are valid)
+
+
+def _reference_traction(p, soil, wheel, load, slip, k) -> tuple[float, float]:
+    """(H, R_c) of lane ``k`` by the independent quadrature at the library's θ_f (and
+    its static state), after checking F_z = W, H and R_c against the library to 1e-6."""
+    s, D, b = _lane_args(soil, wheel, k)
+    soil_t = tuple(s[f] for f in ("c", "phi", "k_c", "k_phi", "n", "k"))
+    st_ = p.static
+    tt, dt, lt = (
+        (0.0, 0.0, 0.0)
+        if bool(p.validity.rigid[k])
+        else (float(st_.theta_t[k]), float(st_.delta_t[k]), float(st_.l_t[k]))
+    )
+    q = ref.patch_forces_quad(
+        float(p.theta_f[k]), soil_t, s["lam"], s["a_0"], s["a_1"], D, b, tt, dt, lt, float(slip[k])
+    )
+    assert q["Fz"] == pytest.approx(float(load.W[k]), rel=1e-6), k
+    assert q["H"] == pytest.approx(float(p.H[k]), rel=1e-6), k
+    assert q["R_c"] == pytest.approx(float(p.R_c[k]), rel=1e-6), k
+    return q["H"], q["R_c"]
 
 
 def _loads_between(d: dict, fractions: list[float], rigid: bool) -> list[float] | None:
