@@ -8,8 +8,13 @@ h = 0.1–0.6 r, k_e 0–10; loads W 1 N–10 kN (log-uniform); slip in [−1, 1
 
 Each example draws a batch of ``BATCH`` designs evaluated in ONE ``jw.performance``
 call, so every property shares the same two compiled functions (flexible and rigid
-wheels, shape ``(BATCH,)``). Draws are derandomised (reproducible); the number of
-examples of each property is in its ``@settings``.
+wheels, shape ``(BATCH,)``). Draws are derandomised, but Hypothesis also draws constants
+found in the local modules imported so far (``jaxwheel``, ``optimize``, ``benchmarks``; not
+the test files), and which of them a pytest-xdist worker has imported depends on the
+files it ran before: two runs may draw different examples, so each property must hold
+for every draw of its domain. On a failure Hypothesis writes the example as an
+``@example`` patch under ``.hypothesis/patches/`` (the printed one may be abridged), to
+replay it. The number of examples of each property is in its ``@settings``.
 
 What is checked against the independent numpy/scipy model in ``robust_reference.py``:
 the static flags (feasible, rigid, bottomed out), δ_t and max_load (the largest load
