@@ -247,8 +247,10 @@ def test_beta_zero_is_the_seed_model():
 
 
 @functools.cache
-def _solve(lateral, rigid=False):
-    """(z, DP, F_y, M_z, T) as a function of the soil, W, the slip and β, and its Jacobian."""
+def _solve(lateral, rigid):
+    """(z, DP, F_y, M_z, T) as a function of the soil, W, the slip and β, and its Jacobian
+    (cached on both arguments as given: every caller passes ``rigid``, so one pair of
+    compiled functions serves each case)."""
     opts, wheel = OPTS[lateral], (RIGID if rigid else FLEX)
 
     def f(soil, W, s, beta):
@@ -262,7 +264,7 @@ def _solve(lateral, rigid=False):
 
 @pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
 def test_odd_and_even_in_beta(lateral):
-    f, _ = _solve(lateral)
+    f, _ = _solve(lateral, False)
     W = float(LOAD.W)
     for beta in (0.2, 1.0, math.pi / 2):
         for s in (-0.6, 0.4):
@@ -275,7 +277,7 @@ def test_odd_and_even_in_beta(lateral):
 @pytest.mark.parametrize("lateral", ["ishigami", "isotropic"])
 @pytest.mark.parametrize(("beta", "s"), [(0.0, 0.3), (0.7, -0.4), (math.pi / 2 - 1e-3, 0.5), (0.3, 0.0)])
 def test_gradients_match_finite_differences(lateral, beta, s):
-    f, jac = _solve(lateral)
+    f, jac = _solve(lateral, False)
     W = float(LOAD.W)
     j_soil, _, _, j_beta = jac(SOIL3, W, s, beta)
     h = 1e-6
