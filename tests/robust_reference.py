@@ -122,13 +122,28 @@ def contact_angles(theta_f, lam, a_0, a_1, slip, D):
 
 
 def patch_forces_quad(
-    theta_f, soil, lam, a_0, a_1, D, b, theta_t, delta_t, l_t, slip, braking="paper", rut=None
+    theta_f,
+    soil,
+    lam,
+    a_0,
+    a_1,
+    D,
+    b,
+    theta_t,
+    delta_t,
+    l_t,
+    slip,
+    braking="paper",
+    rut=None,
+    kinds=("Fz", "H", "R_c"),
 ):
     """F_z (eq 13), H (eq 14) and R_c (eq 15) [N] at entry angle θ_f, scipy adaptive quadrature.
 
     ``soil`` is (c, φ, k_c, k_φ, n, k). One case at a time (Python floats). ``rut``: the
     flat section's rut depth z − δ_t [m] where it lies below the resolution of z (stiff
-    clays: ~1e-20 m); by default r(1 − cos θ_f) − δ_t.
+    clays: ~1e-20 m); by default r(1 − cos θ_f) − δ_t. ``kinds`` may also name
+    ``"Fz_abs"``: the arcs' r b ∫(|τ sin θ| + |σ cos θ|) dθ, the size of the terms F_z
+    sums (F_z can be a small difference of them: braking on a cohesive soil).
     """
     r = D / 2
     z, theta_r, theta_m = contact_angles(theta_f, lam, a_0, a_1, slip, D)
@@ -143,6 +158,8 @@ def patch_forces_quad(
             s, tau = _stresses(t, *geo, section, braking)
             if kind == "Fz":
                 return tau * math.sin(t) + s * math.cos(t)
+            if kind == "Fz_abs":
+                return abs(tau * math.sin(t)) + abs(s * math.cos(t))
             if kind == "H":
                 return tau * math.cos(t) - (s * math.sin(t) if t < 0 else 0.0)
             return s * math.sin(t)  # R_c
@@ -155,16 +172,17 @@ def patch_forces_quad(
         return val
 
     out = {}
-    for kind in ("Fz", "H", "R_c"):
+    for kind in kinds:
         out[kind] = (
             r * b * (piece(tm, theta_f, "front_peak", kind) + piece(theta_t, tm, "rear_formula", kind))
         )
         if theta_r < -theta_t and kind != "R_c":
             out[kind] += r * b * piece(theta_r, -theta_t, "rear_formula", kind)
-    if l_t > 0:
+    if l_t > 0 and {"Fz", "H"} & set(kinds):
         c, phi, k_c, k_phi, n, k = soil
         sigma_t = (k_c / min(l_t, b) + k_phi) * max(z - delta_t if rut is None else rut, 0.0) ** n
-        out["Fz"] += sigma_t * b * l_t
+        if "Fz" in out:
+            out["Fz"] += sigma_t * b * l_t
         # Flat section shear (eq 14, second term): x = (r − δ_t) tan θ along the flat.
         j_t = r * ((theta_f - theta_t) - (1 - slip) * (math.sin(theta_f) - math.sin(theta_t)))
 
@@ -172,7 +190,10 @@ def patch_forces_quad(
             j = j_t + slip * (r * math.sin(theta_t) - (r - delta_t) * math.tan(t))
             return np.sign(j) * (c + sigma_t * math.tan(phi)) * (1 - math.exp(-abs(j) / k)) / math.cos(t) ** 2
 
-        out["H"] += (r - delta_t) * b * integrate.quad(flat, -theta_t, theta_t, epsrel=1e-10, limit=200)[0]
+        if "H" in out:
+            out["H"] += (
+                (r - delta_t) * b * integrate.quad(flat, -theta_t, theta_t, epsrel=1e-10, limit=200)[0]
+            )
     return out
 
 

@@ -43,8 +43,9 @@ BATCH = 48
 #: Lanes per example on which the independent F_z quadrature must actually run (the rest
 #: lack a static or dynamic root).
 MIN_QUAD = BATCH // 4
-#: Independent F_z at the library's θ_f against W, relative to the section forces: measured
-#: at most 5.9e-6 driving and 7.0e-5 braking (shear reversals included) over the examples.
+#: Independent F_z at the library's θ_f against W, relative to the size of the terms F_z
+#: sums (_check_dynamic_flag): measured at most 5.9e-6 driving and 7.0e-5 braking (shear
+#: reversals included) over the examples.
 FZ_TOL_DRIVING = 1e-5
 FZ_TOL_BRAKING = 2e-4
 #: Lanes per example in the dynamic scan's resolution band (left out of the flag check):
@@ -215,14 +216,18 @@ def _check_dynamic_flag(p, soil, wheel, load, slip, i, checked):
     if fine.max() > 0:
         checked["gap"] = max(checked["gap"], 1 - max(scan.max(), 0.0) / fine.max())
     if found:
-        # F_z at the library's θ_f by adaptive quadrature, relative to the section forces
-        # (braking on a cohesive soil the shear pulls the front arc down, F_z,front < 0,
-        # and W can be a small difference of two large section forces), shear reversals
-        # included (the library cuts every section at the zeros of j).
-        Fz = ref.vertical_force_quad(float(p.theta_f[i]), *geo)
+        # F_z at the library's θ_f by adaptive quadrature, relative to the size of the
+        # terms it sums: the section forces and the arcs' ∫(|τ sin θ| + |σ cos θ|) (braking
+        # on a cohesive soil the shear pulls the front arc down, and W can be a small
+        # difference of large section forces, or of large terms within one section: c =
+        # 61 kPa, W = 1 N, terms of 2e4 N), shear reversals included (the library cuts
+        # every section at the zeros of j).
+        theta_f = float(p.theta_f[i])
+        Fz = ref.vertical_force_quad(theta_f, *geo)
+        size = ref.patch_forces_quad(theta_f, *geo, kinds=("Fz_abs",))["Fz_abs"]
         sec = p.sections
         scale = abs(float(sec.Fz_front[i])) + abs(float(sec.Fz_flat[i])) + abs(float(sec.Fz_rear[i]))
-        err = abs(Fz - W) / max(scale, W)
+        err = abs(Fz - W) / max(scale, W, size)
         key = "err_drive" if slip[i] >= 0 else "err_brake"
         checked[key] = max(checked[key], err)
         assert err <= (FZ_TOL_DRIVING if slip[i] >= 0 else FZ_TOL_BRAKING), repr(
