@@ -104,19 +104,15 @@ def test_figures_are_nonempty_pngs(run_dir):
         assert len({tuple(c) for c in np.round(rgb[inked], 1)}) > 5, name
 
 
-def test_figures_drawn_by_two_processes_are_the_figures_drawn_by_one(run_dir, tmp_path):
-    """The CLI draws half the figures in a forked process (where it can): the files are
-    byte for byte those of one process drawing all six."""
+def test_the_commands_figures_are_those_of_make_figures(run_dir, tmp_path):
+    """The figures ``jaxwheel paper`` wrote are byte for byte those :func:`make_figures`
+    draws from a study computed again: the drawing is deterministic."""
     from jaxwheel.apps.paper.plots import make_figures
-    from jaxwheel.cli._runtime.two_processes import fork_available
 
-    out, text = run_dir
-    if fork_available():
-        assert "(drawn by 2 processes)" in text
+    out, _ = run_dir
     again = study.run_study(slip_step=STEP, braking=True)
     files = make_figures(again, tmp_path)
-    assert files.processes == 1
-    assert [p.name for p in files.paths] == list(FIGURES)
+    assert [p.name for p in files] == list(FIGURES)
     for name in FIGURES:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 

@@ -109,11 +109,7 @@ def test_process_state_only_in_the_command_line():
     for name, (path, _, tree) in SOURCES.items():
         if name == "jaxwheel.cli" or name.startswith("jaxwheel.cli."):
             continue
-        for module, attrs in (
-            ("threading", ("Thread",)),
-            ("os", ("fork",)),
-            ("contextvars", ("ContextVar",)),
-        ):
+        for module, attrs in PROCESS_STATE:
             found += [f"{path.relative_to(ROOT)}:{line}" for line in _calls(tree, module, attrs)]
     assert found == []
 

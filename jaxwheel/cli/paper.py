@@ -99,13 +99,9 @@ def _write_files(study, out: Path, json_path: Path, command: str) -> None:
     from jaxwheel.apps.paper.checks import FAILS, HOLDS, UNKNOWN, verdict_counts
     from jaxwheel.apps.paper.claims import judge
 
-    from ._runtime.two_processes import run_in_two_processes
-
     t0 = time.perf_counter()
-    # Two processes where a fork is available: the CLI owns its process.
-    figures = plots.make_figures(study, out, run_jobs=run_in_two_processes)
-    drawn_by = f" (drawn by {figures.processes} processes)" if figures.processes > 1 else ""
-    _say(f"figures: {len(figures.paths)} PNG files{drawn_by}  {time.perf_counter() - t0:.1f} s")
+    figures = plots.make_figures(study, out)
+    _say(f"figures: {len(figures)} PNG files  {time.perf_counter() - t0:.1f} s")
 
     t0 = time.perf_counter()
     export.write_static_csv(study, out / "static.csv")

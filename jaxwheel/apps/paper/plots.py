@@ -15,8 +15,6 @@ the wheel is drawn at the depth where the soil leaves the wheel: the rear exit p
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +23,6 @@ from matplotlib.lines import Line2D
 
 from .notes import slip_ranges
 from .study import PaperStudy, WheelCase
-
-#: ``run_jobs(here, there)``: runs two lists of drawing jobs; True if ``there`` ran elsewhere.
-JobRunner = Callable[[Sequence[Callable[[], None]], Sequence[Callable[[], None]]], bool]
 
 #: Okabe–Ito colours (colour-blind safe), black for the stiffest wheel as in the paper.
 COLORS = ("#E69F00", "#0072B2", "#009E73", "#000000", "#CC79A7", "#D55E00")
@@ -462,39 +457,14 @@ def fig_deflection(study: PaperStudy, path: Path) -> None:
     _save(fig, path)
 
 
-#: The figures a second process draws when :func:`make_figures` splits them: both halves
-#: cost about the same (figs 3, 6, 8: 0.77–0.83 s in a warm process; figs 4, 5, 7: 0.87–0.91 s).
-SECOND_PROCESS = ("fig3_stress.png", "fig6_drawbar_pull.png", "fig8_efficiency.png")
 _DRAWERS = (fig_stress, fig_deflection, fig_sinkage, fig_drawbar_pull, fig_torque, fig_efficiency)
 #: Each figure's file name (:data:`FIGURES`) → the function that draws it, ``(study, path)``.
 MAKERS = dict(zip(FIGURES, _DRAWERS, strict=True))
 
 
-def _draw_here(here, there) -> bool:
-    for job in (*here, *there):  # the default JobRunner: every job here, in order
-        job()
-    return False
-
-
-@dataclass(frozen=True)
-class FigureFiles:
-    """What :func:`make_figures` wrote: the paths (in :data:`FIGURES` order) and the number
-    of processes that drew them (2 when the second process drew its share, else 1)."""
-
-    paths: list[Path]
-    processes: int
-
-
-def make_figures(study: PaperStudy, out: Path, *, run_jobs: JobRunner | None = None) -> FigureFiles:
-    """Write all figures into ``out``.
-
-    ``run_jobs`` (a :data:`JobRunner`) runs the drawing jobs, the figures of
-    :data:`SECOND_PROCESS` being ``there``; the default draws them all here. The CLI, a
-    short-lived process of its own, passes one that forks for ``there``; the files are
-    the same either way (tested byte for byte)."""
+def make_figures(study: PaperStudy, out: Path) -> list[Path]:
+    """Write all figures into ``out``; returns their paths, in :data:`FIGURES` order."""
     out = Path(out)
-    jobs = {name: (lambda make=make, path=out / name: make(study, path)) for name, make in MAKERS.items()}
-    here = [job for name, job in jobs.items() if name not in SECOND_PROCESS]
-    there = [jobs[name] for name in SECOND_PROCESS]
-    two = (run_jobs or _draw_here)(here, there)
-    return FigureFiles(paths=[out / name for name in FIGURES], processes=2 if two else 1)
+    for name, make in MAKERS.items():
+        make(study, out / name)
+    return [out / name for name in FIGURES]
