@@ -104,7 +104,6 @@ got = _program_store.cached_call(f, (x, y), dict(k=3), "k=3")
 traced = TRACES[0]
 want = f(x, y, k=3)
 same = all(np.array_equal(a, b) for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want)))
-_program_store.wait_for_stores()  # the store writes on a thread of its own
 folder = _cache.cache_directory()
 stored = len(list((folder / "programs").glob("*.pickle")))
 # JAX's own cache keeps no second copy of the stored program (named jit_f_<key>; the
@@ -261,26 +260,17 @@ def test_the_oldest_programs_go_beyond_max_programs(tmp_path, monkeypatch):
     assert sorted(f.name for f in tmp_path.glob("*.pickle")) == ["2.pickle", "3.pickle", "4.pickle"]
 
 
-def test_a_program_is_written_on_a_thread_and_waited_for(tmp_path, monkeypatch):
-    """``_store_soon`` writes the executable on a thread of its own, into the folder the
-    store had when it was called; ``wait_for_stores`` returns once it is written, and the
-    written program loads and gives the same values."""
+def test_a_stored_program_is_written_whole_and_loads(tmp_path, monkeypatch):
+    """``_store`` writes the executable into the given folder under its key (no temporary
+    file left), and the written program loads and gives the same values."""
     import jax
     import jax.numpy as jnp
 
     compiled = jax.jit(lambda v: jnp.sin(v) * 2.0).lower(np.ones(3)).compile()
-    first, second = tmp_path / "first", tmp_path / "second"
-    first.mkdir()
-    second.mkdir()
     key = "k" * 64
-    monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [first])
-    _program_store._store_soon(key, compiled)
-    _program_store._PROGRAM_DIR[0] = second  # moved meanwhile: the write keeps its folder
-    _program_store.wait_for_stores()
-    assert not _program_store._STORING
-    assert [f.name for f in first.iterdir()] == [f"{key}.pickle"]  # whole: no temporary file left
-    assert not list(second.iterdir())
-    _program_store._PROGRAM_DIR[0] = first
+    monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [tmp_path])
+    _program_store._store(key, compiled, tmp_path)
+    assert [f.name for f in tmp_path.iterdir()] == [f"{key}.pickle"]
     loaded = _program_store._load(key)
     np.testing.assert_array_equal(loaded(np.ones(3)), compiled(np.ones(3)))
 
@@ -299,7 +289,6 @@ runner = _program_store.cached_call if sys.argv[1] == "store" else jw.direct_cal
 prof = jw.stress_profile(soil, wheels[2], load, 0.3, runner=runner)
 np.save(sys.argv[2], np.concatenate([prof.theta, prof.sigma, prof.tau, prof.j,
         [prof.theta_r, prof.theta_t, prof.theta_m, prof.theta_f]]))
-_program_store.wait_for_stores()
 print(len(list((_cache.cache_directory() / "programs").glob("*.pickle"))))
 """
 

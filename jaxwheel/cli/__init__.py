@@ -98,12 +98,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``jaxwheel argv``; returns the exit status (0 success, 1 no result, 2 bad input).
-
-    Returns once the programs compiled for the command are written to the CLI's store
-    (they are written on threads of their own while the command goes on)."""
+    """Run ``jaxwheel argv``; returns the exit status (0 success, 1 no result, 2 bad input)."""
     from jaxwheel.cli._runtime.cache import enable_compilation_cache
-    from jaxwheel.cli._runtime.program_store import wait_for_stores
 
     enable_compilation_cache()  # before any compilation (off with JAXWHEEL_NO_CACHE=1)
     import jax
@@ -124,8 +120,6 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, IsADirectoryError, PermissionError) as err:
         print(f"jaxwheel {args.command}: error: {err}", file=sys.stderr)
         return 2
-    finally:
-        wait_for_stores()
 
 
 def console_main() -> None:

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import threading
 from pathlib import Path
 
 from .private_files import read_private_file
@@ -189,7 +188,7 @@ def _store(key: str, compiled, folder: Path) -> None:
     except Exception:  # a backend without executable serialisation
         return
     path = folder / f"{key}.pickle"
-    tmp = path.with_suffix(f".tmp{os.getpid()}-{threading.get_ident()}")
+    tmp = path.with_suffix(f".tmp{os.getpid()}")
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
         with os.fdopen(fd, "wb") as f:
@@ -198,30 +197,6 @@ def _store(key: str, compiled, folder: Path) -> None:
         _prune(folder)
     except OSError:
         pass  # a read-only cache: the program still runs, it is compiled again next time
-
-
-_STORING: list[threading.Thread] = []  # executables being written (_store_soon)
-_STORING_LOCK = threading.Lock()
-
-
-def _store_soon(key: str, compiled) -> None:
-    """:func:`_store` on a thread of its own, while the program already runs (writing the
-    optimiser's 3.7 MB executable takes 0.3–0.5 s). The CLI's ``main`` waits for the
-    writes (:func:`wait_for_stores`) before it returns."""
-    folder = _PROGRAM_DIR[0]  # as it is now: a test may point the store elsewhere meanwhile
-    thread = threading.Thread(target=_store, args=(key, compiled, folder), name=f"jaxwheel-store-{key[:8]}")
-    with _STORING_LOCK:
-        _STORING.append(thread)
-    thread.start()
-
-
-def wait_for_stores() -> None:
-    """Return once every executable handed to the program store has been written."""
-    with _STORING_LOCK:
-        threads = list(_STORING)
-        _STORING.clear()
-    for thread in threads:
-        thread.join()
 
 
 def _prune(folder: Path) -> None:
@@ -263,7 +238,7 @@ def cached_call(fn, args: tuple, static: dict | None = None, static_key: str | N
         compiled = _load(key)
         if compiled is None:
             compiled = _fresh_compile(key, fn, args, static)
-            _store_soon(key, compiled)
+            _store(key, compiled, _PROGRAM_DIR[0])
         _PROGRAMS[key] = compiled
     try:
         return _PROGRAMS[key](*args)
