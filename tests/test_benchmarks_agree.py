@@ -1,4 +1,4 @@
-"""The benchmark baselines agree with jaxwheel to 1e-6 relative (issue #6).
+"""The benchmark baselines agree with jaxwheel to 1e-6 relative.
 
 The SciPy reference (adaptive quad per contact section, brentq roots, one point at a
 time, no jaxwheel import) doubles as the core's independent check: a flexible wheel
@@ -95,7 +95,7 @@ def test_numpy_reference_agrees(case):
 
 
 def test_numpy_reference_illinois_agrees(soil, load):
-    """The peer's Illinois solve (the solver before issue 11) against jaxwheel's, braking
+    """The peer's Illinois solve (``ModelOptions(solver="illinois")``) against jaxwheel's, braking
     and driving, on the flexible and the nearly rigid wheel."""
     wheel = FLEX_PAIR
     options = jw.ModelOptions(solver="illinois", scan_points=32, braking="kinematic")

@@ -26,7 +26,7 @@ PAGES = [README, *sorted((ROOT / "docs").glob("*.md"))]
 RTOL = 1e-3
 _FENCE = re.compile(r"^```(\w*)[^\n]*\n(.*?)^```[ \t]*$", re.M | re.S)
 _NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
-_DIARY = re.compile(r"sessions? [0-9]+|the brief|issue [0-9]+|tried, not adopted", re.I)
+_DIARY = re.compile(r"sessions? [0-9]+|the brief|issue #?[0-9]+|tried, not adopted", re.I)
 
 
 def _examples(page: pathlib.Path) -> list[tuple[str, str | None, int]]:
@@ -106,6 +106,20 @@ def test_readme_quick_example_and_setup_commands():
 def test_page_describes_the_software_not_its_history(page):
     hits = [m.group(0) for m in _DIARY.finditer(page.read_text())]
     assert not hits, f"{_rel(page)}: {hits}"
+
+
+def test_sources_describe_the_software_not_its_history():
+    """Docstrings and comments of the library, the benchmarks and the tests hold no
+    work-diary words either (this file's pattern itself aside)."""
+    here = pathlib.Path(__file__).resolve()
+    hits = []
+    for folder in ("jaxwheel", "optimize", "benchmarks", "tests"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            if path.resolve() == here:
+                continue
+            for i, line in enumerate(path.read_text().splitlines(), 1):
+                hits += [f"{_rel(path)}:{i}: {m.group(0)}" for m in _DIARY.finditer(line)]
+    assert not hits, hits
 
 
 @pytest.mark.parametrize("page", PAGES, ids=_rel)

@@ -1,7 +1,6 @@
 """The CLI's files are unchanged by refactoring: outputs compared with files written before.
 
-``tests/golden/`` holds the outputs of these commands as written by the code of commit
-5d45d48 (before the architecture change of issue 10), on this project's CPU machine:
+``tests/golden/`` holds the outputs of these commands, on this project's CPU machine:
 
     jaxwheel paper --out paper --slip-step 0.25
     jaxwheel optimize-pressure --preset paper --slip 0.2 --torque tread --bounds 1000 30000 \
@@ -14,8 +13,12 @@
         --params k_c k_phi a_1 --readings paper --starts 2 --json fit_synthetic.json --quiet
 
 (``synthetic_flex.csv``: ``optimize.synthetic_data`` of the paper soil, P_w = 10 kPa at 60
-and 80 N, 8 slips −0.6…0.8, DP, T and z with 2 % seeded noise, written by that commit
-under ``synthetic_data``'s readings, the paper's: so its fit names ``--readings paper``.)
+and 80 N, 8 slips −0.6…0.8, DP, T and z with 2 % seeded noise, under ``synthetic_data``'s
+readings, the paper's: so its fit names ``--readings paper``.) The ``paper`` files are the
+oldest (commit 5d45d48's code); the others were last written by the commits that changed
+their records deliberately (``git log tests/golden/`` says which and why). One field was
+edited by hand since: the recorded option ``secant_coarse_steps`` (6 → 7, the default's
+change, which moved no number beyond these tolerances).
 
 Every number must agree to 1e-12 relative (text between numbers exactly), except the
 wall-clock ``seconds`` of the optimiser and the gradient at an optimum, which is zero up to
@@ -31,27 +34,6 @@ test fires first) by up to √ε·cond in the parameters. The fits are therefore
 is ill-conditioned: JᵀWJ's scaled eigenvalues span 1.9e-5 … 6.3, k_phi and n correlate at
 +0.9992), and ``message`` (which tolerance stopped the solver) is not compared.
 A deliberate change of the model's numbers regenerates these files in its own commit, saying why.
-
-The ``optimize-pressure`` and ``fit`` files were regenerated when the commands' readings
-default became ``consistent`` (torque ``tread``, braking ``kinematic``) and the optimum's
-record became ``jaxwheel-optimum/2`` (η named ``eta``, the whole wheel record, the case,
-the rover figures): the commands above, run by that commit's code. They guard against
-regressions from then on; the ``paper`` files are still commit 5d45d48's. Their
-``rover`` is null since ``optimize-pressure`` gives the rover figures only for a rover
-(``--rover-mass``); every other number is unchanged.
-
-One count was changed by hand since, the optimiser's ``evaluations`` (284 and 6000, from
-188 and 3120): the scan and the boundary bisection run the ascent's value-and-gradient
-program, so their lanes count as two evaluations each, and the bisection runs
-``n_starts`` lanes instead of 2·``n_starts``.
-
-``fit_synthetic.json`` was regenerated once more when its command named ``--readings
-paper``, the readings its data were made with (cost 117.611 -> 27.7953, the value it had
-before the consistent default).
-
-``fit.json``'s ``warnings`` gained one entry when the fit began to name rows on a validity
-edge at the optimum (row 14, W = 26.1 N, on the edge of static equilibrium): the
-command above, rerun, changed no other field of the file.
 """
 
 from __future__ import annotations

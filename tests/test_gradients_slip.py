@@ -1,5 +1,5 @@
 """Reverse-mode gradients against central differences (float64) at braking slip and with
-respect to slip itself (issue #11; test_core_gradients.py covers s = 0.3 only)."""
+respect to slip itself (test_core_gradients.py covers s = 0.3 only)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The 3-D wheel (slip angle β): lateral shear, bulldozing, slip-sinkage (issue 12).
+"""The 3-D wheel (slip angle β): lateral shear, bulldozing, slip-sinkage.
 
 The reference integrals below are written from docs/model.md ("The 3-D wheel") with
 plain math and scipy.integrate.quad, without calling the library's stress functions.

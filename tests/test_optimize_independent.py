@@ -1,4 +1,4 @@
-"""The optimiser's objectives against references built without the objective code (issue #11).
+"""The optimiser's objectives against references built without the objective code.
 
 * ``MeanEtaOverBand``: its Gauss–Legendre band mean against an adaptive
   ``scipy.integrate.quad`` of η(s) = ``jw.performance(...).eta`` over the band, divided by

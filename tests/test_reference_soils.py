@@ -1,4 +1,4 @@
-"""jaxwheel against the independent SciPy reference on soils with n ≠ 1 (issue #11).
+"""jaxwheel against the independent SciPy reference on soils with n ≠ 1.
 
 benchmarks/scipy_reference.py (adaptive ``quad`` per contact section at 1e-12, ``brentq``
 roots, one point at a time, no jaxwheel import) is the check of the core: here on three
@@ -11,9 +11,9 @@ points in all.
 Measured (float64, quad_order = 24): z, DP, T, η agree to ≤ 2e-10 relative (agree.errors:
 relative, with a floor of 1e-3 of the natural scale for values crossing zero) on every lane
 but braking on the deep flexible row, ≤ 9e-9 there (lete_sand, kinematic braking; the other
-five ≤ 3e-12); all held to 1e-7 as issue #11 asks. On that row the shear displacement
-changes sign on the flat section [−θ_t, θ_t] (asserted below); before the quadrature rows
-were cut at that zero (jaxwheel._model.rows) DP and T were off there by up to 8.7e-6
+five ≤ 3e-12); all held to 1e-7. On that row the shear displacement changes sign on the
+flat section [−θ_t, θ_t] (asserted below): the quadrature rows are cut at that zero
+(jaxwheel._model.rows); a rule run across it puts DP and T off by up to 8.7e-6
 (wong_dry_sand), 2.6e-6 (lete_sand), 3.1e-7 (sandy_loam).
 """
 

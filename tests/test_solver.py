@@ -333,8 +333,8 @@ def _one_vjp(args, options):
 
 def test_dynamic_gradient_matches_the_separate_implicit_solve(paper):
     """The dynamic solve's one-VJP gradient (solve_and_evaluate) equals the gradient of the
-    root finder's own implicit VJP followed by the forces differentiated separately (the
-    construction before issue 11's session 8), on every Performance output, 2-D and 3-D."""
+    root finder's own implicit VJP followed by the forces differentiated separately (an
+    independent construction of the same gradient), on every Performance output, 2-D and 3-D."""
     from jaxwheel._model.dynamic import _contact_state, _solve_rut_variable
 
     soil, wheels, load = paper
