@@ -5,7 +5,9 @@
 * no discovery by ``importlib``: every module is named where it is used;
 * process state stays in the command line: no module outside ``jaxwheel/cli/`` starts a
   thread, forks a process or keeps a context variable;
-* functions within 80 lines and modules within 500 (one concept per module).
+* functions within 80 lines and modules within 500 (one concept per module);
+* every module is named in its code map: ``jaxwheel/``'s in docs/model.md, ``optimize/``'s
+  in docs/development.md (package ``__init__`` files aside).
 """
 
 from __future__ import annotations
@@ -124,3 +126,14 @@ def test_functions_fit_on_a_screen_and_modules_hold_one_concept():
     assert long == []
     big = [str(p.relative_to(ROOT)) for p, _, _ in SOURCES.values() if len(p.read_text().splitlines()) > 500]
     assert big == []
+
+
+def test_every_module_is_in_its_code_map():
+    maps = {"jaxwheel": ROOT / "docs" / "model.md", "optimize": ROOT / "docs" / "development.md"}
+    missing = [
+        str(path.relative_to(ROOT))
+        for path, _, _ in SOURCES.values()
+        if path.name != "__init__.py"
+        and f"{path.name}`" not in maps[path.relative_to(ROOT).parts[0]].read_text()
+    ]
+    assert missing == []
