@@ -7,7 +7,8 @@
   thread, forks a process or keeps a context variable;
 * functions within 80 lines and modules within 500 (one concept per module);
 * every module is named in its code map: ``jaxwheel/``'s in docs/model.md, ``optimize/``'s
-  in docs/development.md (package ``__init__`` files aside).
+  in docs/development.md (package ``__init__`` files aside), and every field of
+  ``ModelOptions`` is a row of docs/model.md's options table, with its default.
 """
 
 from __future__ import annotations
@@ -137,3 +138,19 @@ def test_every_module_is_in_its_code_map():
         and f"{path.name}`" not in maps[path.relative_to(ROOT).parts[0]].read_text()
     ]
     assert missing == []
+
+
+def test_the_options_table_lists_every_option_with_its_default():
+    import dataclasses
+    import re
+
+    from jaxwheel import ModelOptions
+
+    text = (ROOT / "docs" / "model.md").read_text()
+    table = text[text.index("## Options") : text.index("## Solvers")]
+    rows = dict(re.findall(r"^\| `(\w+)` \| [^|]+ \| `?([^|`]+)`? \|", table, re.M))
+    shown = {
+        f.name: (f'"{f.default}"' if isinstance(f.default, str) else str(f.default))
+        for f in dataclasses.fields(ModelOptions)
+    }
+    assert rows == shown
