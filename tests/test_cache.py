@@ -157,7 +157,7 @@ def stored_program(tmp_path, monkeypatch):
     compiled = jax.jit(lambda v: jnp.cos(v) + 1.0).lower(np.ones(3)).compile()
     key = "k" * 64
     monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [folder])
-    _program_store._store(key, compiled, folder)
+    _program_store._store(key, compiled)
     return folder, key, compiled
 
 
@@ -261,15 +261,15 @@ def test_the_oldest_programs_go_beyond_max_programs(tmp_path, monkeypatch):
 
 
 def test_a_stored_program_is_written_whole_and_loads(tmp_path, monkeypatch):
-    """``_store`` writes the executable into the given folder under its key (no temporary
-    file left), and the written program loads and gives the same values."""
+    """``_store`` writes the executable into the program folder under its key (no
+    temporary file left), and the written program loads and gives the same values."""
     import jax
     import jax.numpy as jnp
 
     compiled = jax.jit(lambda v: jnp.sin(v) * 2.0).lower(np.ones(3)).compile()
     key = "k" * 64
     monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [tmp_path])
-    _program_store._store(key, compiled, tmp_path)
+    _program_store._store(key, compiled)
     assert [f.name for f in tmp_path.iterdir()] == [f"{key}.pickle"]
     loaded = _program_store._load(key)
     np.testing.assert_array_equal(loaded(np.ones(3)), compiled(np.ones(3)))

@@ -176,9 +176,9 @@ def _load(key: str):
         return None
 
 
-def _store(key: str, compiled, folder: Path) -> None:
-    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key`` in
-    ``folder``, written private (mode 0600) under a temporary name, then renamed."""
+def _store(key: str, compiled) -> None:
+    """Keep ``compiled`` (a fresh compilation: :func:`_fresh_compile`) as ``key`` in the
+    program folder, written private (mode 0600) under a temporary name, then renamed."""
     import pickle
 
     from jax.experimental import serialize_executable
@@ -187,6 +187,7 @@ def _store(key: str, compiled, folder: Path) -> None:
         blob = pickle.dumps(serialize_executable.serialize(compiled))
     except Exception:  # a backend without executable serialisation
         return
+    folder = _PROGRAM_DIR[0]
     path = folder / f"{key}.pickle"
     tmp = path.with_suffix(f".tmp{os.getpid()}")
     try:
@@ -238,7 +239,7 @@ def cached_call(fn, args: tuple, static: dict | None = None, static_key: str | N
         compiled = _load(key)
         if compiled is None:
             compiled = _fresh_compile(key, fn, args, static)
-            _store(key, compiled, _PROGRAM_DIR[0])
+            _store(key, compiled)
         _PROGRAMS[key] = compiled
     try:
         return _PROGRAMS[key](*args)
