@@ -10,6 +10,7 @@ import math
 import os
 import shutil
 import tempfile
+from pathlib import Path
 
 # XLA's CPU compilation is most of the suite's time (~80 %, measured with jax.monitoring's
 # compile events), and the tests' small grids run in milliseconds: compile with LLVM's
@@ -34,11 +35,22 @@ jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_include_full_tracebacks_in_locations", False)
 # The CLI tests call main() in-process: keep its compilation cache out of the user's home.
 os.environ.setdefault("JAXWHEEL_NO_CACHE", "1")
-#: The suite's own persistent compilation cache, one temporary folder per run shared by
-#: the pytest-xdist workers (they inherit it from the controller): modules drop their
-#: compiled programs (below), and a program compiled again in a later module or on the
-#: other worker is read back instead of compiled. Removed when the run ends.
+#: The suite's own persistent compilation cache, kept between runs and shared by the
+#: pytest-xdist workers (they inherit its folder from the controller): a program compiled
+#: in an earlier run, in an earlier module (modules drop their compiled programs, below) or
+#: on the other worker is read back instead of compiled. Its entries are keyed by the
+#: program (its debug locations stripped: not by the checkout's path), the compile options
+#: and the versions, so a changed program is compiled afresh. The folder is
+#: ``<XDG_CACHE_HOME or ~/.cache>/jaxwheel-tests``, or JAXWHEEL_TEST_JIT_CACHE=<folder>;
+#: JAXWHEEL_TEST_JIT_CACHE=fresh gives a temporary folder removed when the run ends
+#: (every program compiled, as on a machine's first run). JAX loads and runs what it
+#: finds there, so the folder is created with mode 0700 and used only while it is
+#: private, as the CLI's cache (jaxwheel.cli._runtime.private_files); otherwise the run
+#: uses a fresh one.
 TEST_JIT_CACHE_ENV = "JAXWHEEL_TEST_JIT_CACHE"
+#: Beyond this size the folder's oldest entries are deleted when a run starts, down to
+#: half of it (a full run writes about 0.1 GB).
+TEST_JIT_CACHE_BYTES = 2**30
 
 import pytest  # noqa: E402
 
@@ -48,12 +60,40 @@ import jaxwheel as jw  # noqa: E402
 def pytest_configure(config):
     if os.environ.get(COMPILE_LOG_ENV):
         jax.monitoring.register_event_duration_secs_listener(_on_duration)
-    if TEST_JIT_CACHE_ENV not in os.environ:  # the controller (or a run without xdist)
-        os.environ[TEST_JIT_CACHE_ENV] = tempfile.mkdtemp(prefix="jaxwheel-test-jit-")
-        config._jaxwheel_jit_cache_owner = True
+    if not hasattr(config, "workerinput"):  # the controller (or a run without xdist)
+        folder, config._jaxwheel_jit_cache_owner = _suite_cache_folder()
+        os.environ[TEST_JIT_CACHE_ENV] = folder
     jax.config.update("jax_compilation_cache_dir", os.environ[TEST_JIT_CACHE_ENV])
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+
+def _suite_cache_folder() -> tuple[str, bool]:
+    """(the folder of the suite's compilation cache, whether this run removes it at its end)."""
+    from jaxwheel.cli._runtime.cache import cache_directory
+    from jaxwheel.cli._runtime.private_files import private_directory
+
+    chosen = os.environ.get(TEST_JIT_CACHE_ENV, "")
+    if chosen != "fresh":
+        folder = Path(chosen) if chosen else cache_directory().parent / "jaxwheel-tests"
+        if private_directory(folder):  # else a CacheWarning, and a fresh folder
+            _prune(folder)
+            return str(folder), False
+    return tempfile.mkdtemp(prefix="jaxwheel-test-jit-"), True
+
+
+def _prune(folder: Path) -> None:
+    """Delete the oldest entries of ``folder`` while it holds more than half of
+    TEST_JIT_CACHE_BYTES, once it holds more than TEST_JIT_CACHE_BYTES."""
+    entries = [(f.stat(), f) for f in folder.iterdir() if f.is_file() and not f.is_symlink()]
+    size = sum(st.st_size for st, _ in entries)
+    if size <= TEST_JIT_CACHE_BYTES:
+        return
+    for st, f in sorted(entries, key=lambda e: e[0].st_mtime):
+        if size <= TEST_JIT_CACHE_BYTES // 2:
+            break
+        f.unlink(missing_ok=True)
+        size -= st.st_size
 
 
 def pytest_unconfigure(config):

@@ -154,8 +154,10 @@ def stored_program(tmp_path, monkeypatch):
 
     folder = tmp_path / "programs"
     assert _cache.private_directory(folder)
-    compiled = jax.jit(lambda v: jnp.cos(v) + 1.0).lower(np.ones(3)).compile()
     key = "k" * 64
+    # Compiled as the store compiles (never read from JAX's persistent cache, whose loaded
+    # executables serialise incompletely on CPU): the suite's cache may already hold it.
+    compiled = _program_store._fresh_compile(key, jax.jit(lambda v: jnp.cos(v) + 1.0), (np.ones(3),), {})
     monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [folder])
     _program_store._store(key, compiled)
     return folder, key, compiled
@@ -266,8 +268,8 @@ def test_a_stored_program_is_written_whole_and_loads(tmp_path, monkeypatch):
     import jax
     import jax.numpy as jnp
 
-    compiled = jax.jit(lambda v: jnp.sin(v) * 2.0).lower(np.ones(3)).compile()
     key = "k" * 64
+    compiled = _program_store._fresh_compile(key, jax.jit(lambda v: jnp.sin(v) * 2.0), (np.ones(3),), {})
     monkeypatch.setattr(_program_store, "_PROGRAM_DIR", [tmp_path])
     _program_store._store(key, compiled)
     assert [f.name for f in tmp_path.iterdir()] == [f"{key}.pickle"]
@@ -319,3 +321,38 @@ def test_stress_profile_through_the_program_store_gives_the_plain_values(tmp_pat
     assert {f.name: f.stat().st_mtime_ns for f in programs.glob("*.pickle")} == written
     _, plain = run("plain", "plain")
     assert cold.size > 240 and np.array_equal(cold, plain) and np.array_equal(warm, plain)
+
+
+def test_the_suites_cache_drops_its_oldest_entries_beyond_its_bound(tmp_path, monkeypatch):
+    """tests/conftest.py's own compilation cache: past TEST_JIT_CACHE_BYTES its oldest
+    entries go, down to half the bound; below the bound nothing is touched."""
+    import conftest
+
+    monkeypatch.setattr(conftest, "TEST_JIT_CACHE_BYTES", 1000)
+    for i in range(6):  # 6 × 300 bytes, entry 0 the oldest
+        f = tmp_path / f"entry{i}-cache"
+        f.write_bytes(b"x" * 300)
+        os.utime(f, (1_000_000 + i, 1_000_000 + i))
+    conftest._prune(tmp_path)  # 1800 bytes, down to at most 500: the newest stays
+    assert [f.name for f in tmp_path.iterdir()] == ["entry5-cache"]
+    for i in (6, 7):
+        (tmp_path / f"entry{i}-cache").write_bytes(b"x" * 300)
+    conftest._prune(tmp_path)  # 900 bytes: within the bound, untouched
+    assert len(list(tmp_path.iterdir())) == 3
+
+
+def test_the_suites_cache_is_used_only_while_private(tmp_path, monkeypatch):
+    """A JAXWHEEL_TEST_JIT_CACHE folder writable by its group is not used (JAX would run
+    what it finds there): the run gets a fresh folder of its own, removed at its end."""
+    import conftest
+
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    os.chmod(shared, 0o770)
+    monkeypatch.setenv(conftest.TEST_JIT_CACHE_ENV, str(shared))
+    with pytest.warns(_cache.CacheWarning, match="writable by group or others"):
+        folder, remove_at_end = conftest._suite_cache_folder()
+    assert folder != str(shared) and remove_at_end and os.stat(folder).st_mode & 0o777 == 0o700
+    os.rmdir(folder)
+    os.chmod(shared, 0o700)
+    assert conftest._suite_cache_folder() == (str(shared), False)
