@@ -8,6 +8,9 @@ subprocess with ``JAXWHEEL_TEST_FULL_OPT=1`` and no ``XLA_FLAGS`` runs, in float
   ``benchmarks.agree.TOLERANCE`` (1e-6);
 * ∂η/∂P_w and ∂η/∂s (``jax.grad`` through the implicit solves) against central
   differences of the same compiled program, to 1e-6 relative.
+
+The subprocess keeps its programs in the suite's compilation cache (tests/conftest.py):
+keyed with XLA's default options, they are read back by a later run of the same code.
 """
 
 from __future__ import annotations
@@ -26,6 +29,10 @@ SCRIPT = textwrap.dedent(
     assert "optimization_level" not in os.environ.get("XLA_FLAGS", "")
     import jax
     jax.config.update("jax_enable_x64", True)
+    if os.environ.get("JAXWHEEL_TEST_JIT_CACHE"):  # the suite's cache (tests/conftest.py):
+        # a later run reads these programs back (their keys name the options they have)
+        jax.config.update("jax_compilation_cache_dir", os.environ["JAXWHEEL_TEST_JIT_CACHE"])
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     import numpy as np
     import jaxwheel as jw
     from benchmarks import agree, cases
