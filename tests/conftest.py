@@ -40,7 +40,8 @@ os.environ.setdefault("JAXWHEEL_NO_CACHE", "1")
 #: in an earlier run, in an earlier module (modules drop their compiled programs, below) or
 #: on the other worker is read back instead of compiled. Its entries are keyed by the
 #: program (its debug locations stripped: not by the checkout's path), the compile options
-#: and the versions, so a changed program is compiled afresh. The folder is
+#: (which name an XLA cache inside the folder: entries copied elsewhere are not read) and
+#: the versions, so a changed program is compiled afresh. The folder is
 #: ``<XDG_CACHE_HOME or ~/.cache>/jaxwheel-tests``, or JAXWHEEL_TEST_JIT_CACHE=<folder>;
 #: JAXWHEEL_TEST_JIT_CACHE=fresh gives a temporary folder removed when the run ends
 #: (every program compiled, as on a machine's first run). JAX loads and runs what it
