@@ -117,7 +117,8 @@ def test_a_fitted_soil_file_reproduces_the_fit(capsys, tmp_path):
 
 def test_slip_angles_with_a_3d_soil_file(capsys, tmp_path):
     """A fit record of the 3-D model as --soil: the sweep runs over slip angles, lists
-    indexed [slip_angle][slip], equal to jaxwheel.sweep with slip_angle to 1e-12."""
+    indexed [slip_angle][slip], equal to jaxwheel.sweep with slip_angle to 1e-12 (the
+    points evaluated in the rover figures' program)."""
     fit = json.loads((GOLDEN / "fit.json").read_text())
     fit["model"] = "3d"
     fit["model_options"].update(lateral="ishigami")
@@ -139,7 +140,6 @@ def test_slip_angles_with_a_3d_soil_file(capsys, tmp_path):
             "--slips",
             "0.2",
             "0.5",
-            "--no-rover-figures",
             "--json",
             str(out),
         ],
@@ -147,6 +147,8 @@ def test_slip_angles_with_a_3d_soil_file(capsys, tmp_path):
     )
     record = json.loads(out.read_text())
     model = opt.read_fit(soil_file)
+    # With the rover figures the table's points run in their program (slip angles included).
+    assert record["results"][0]["rover"]["operating_slip"] is not None
     assert record["slip_angle_deg"] == [0.0, 10.0]
     assert record["case"]["model_options"]["lateral"] == "ishigami"
     res = record["results"][0]

@@ -121,64 +121,70 @@ def _grid(args, options):
     return slips, np.radians(betas)
 
 
-def evaluate(soil, wheels, load, slips, betas, options, runner) -> dict:
-    """Every quantity of :data:`QUANTITIES` with the flags, shape (wheels, [angles,] slips)."""
-    n_a = 1 if betas is None else len(betas)
-    flat_s = np.tile(slips, n_a)
-    flat_b = np.zeros_like(flat_s) if betas is None else np.repeat(betas, len(slips))
+def _kinds(wheels: list[jw.Wheel]) -> list[list[int]]:
+    """The wheels' indices grouped by kind (rigid, grousers): one program each."""
     kinds: dict[tuple, list[int]] = {}
     for i, w in enumerate(wheels):
         kinds.setdefault((w.rigid, w.grouser_count), []).append(i)
-    parts = {}
-    for idx in kinds.values():
+    return list(kinds.values())
+
+
+def evaluate(soil, wheels, lc, slips, betas, options, runner, max_slip=None) -> tuple[dict, list | None]:
+    """Every quantity of :data:`QUANTITIES` with the flags, shape (wheels, [angles,] slips),
+    and, with ``max_slip``, each wheel's rover figures (:func:`rover_entry`).
+
+    With the rover figures the sweep's points are evaluated by the rover figures' own
+    program (``optimize.rover_figures(..., slips=...)``, one traced copy of the model
+    for both); without them by :func:`_sweep_program`."""
+    from jaxwheel import optimize as opt
+
+    n_a = 1 if betas is None else len(betas)
+    flat_s = np.tile(slips, n_a)
+    flat_b = np.zeros_like(flat_s) if betas is None else np.repeat(betas, len(slips))
+    parts, rover = {}, [dict() for _ in wheels]
+    for idx in _kinds(wheels):
         batch = _stack([wheels[i] for i in idx])
-        jw.validate_inputs(soil, batch, load, flat_s)
-        args = (soil, batch, load, flat_s, flat_b)
-        out = runner(_sweep_program, args, dict(options=options), repr(options))
+        jw.validate_inputs(soil, batch, lc.load, flat_s)
+        if max_slip is None:
+            args = (soil, batch, lc.load, flat_s, flat_b)
+            out = runner(_sweep_program, args, dict(options=options), repr(options))
+        else:
+            case = (soil, batch, lc.load, lc.drawbar_required, lc.rover, options)
+            op = opt.rover_figures(*case, max_slip=max_slip, slips=flat_s, slip_angle=flat_b, runner=runner)
+            out = op["sweep"]
+            for j, i in enumerate(idx):
+                rover[i] = rover_entry(op, j, lc.drawbar_required, max_slip)
         parts.update(
             {i: jax.tree_util.tree_map(lambda x, j=j: np.asarray(x)[j], out) for j, i in enumerate(idx)}
         )
     shape = (len(slips),) if betas is None else (n_a, len(slips))
-    res = {}
-    for name, attr in QUANTITIES.items():
-        res[name] = np.stack([np.asarray(getattr(parts[i], attr)).reshape(shape) for i in range(len(wheels))])
-    res["valid"] = np.stack([np.asarray(parts[i].valid).reshape(shape) for i in range(len(wheels))])
-    flags = {}
-    for f in jw.Validity.__dataclass_fields__:
-        flags[f] = np.stack(
-            [np.asarray(getattr(parts[i].validity, f)).reshape(shape) for i in range(len(wheels))]
-        )
-    res["flags"] = flags
-    return res
+
+    def stacked(get):
+        return np.stack([np.asarray(get(parts[i])).reshape(shape) for i in range(len(wheels))])
+
+    res = {name: stacked(lambda p, a=attr: getattr(p, a)) for name, attr in QUANTITIES.items()}
+    res["valid"] = stacked(lambda p: p.valid)
+    res["flags"] = {
+        f: stacked(lambda p, f=f: getattr(p.validity, f)) for f in jw.Validity.__dataclass_fields__
+    }
+    return res, (None if max_slip is None else rover)
 
 
-def rover_figures(soil, wheels, lc, options, max_slip, runner) -> list[dict]:
-    """Per wheel: operating slip, torque, η, sinkage and energy at DP_req, steepest slope."""
-    from jaxwheel import optimize as opt
-
-    out = [dict() for _ in wheels]
-    kinds: dict[tuple, list[int]] = {}
-    for i, w in enumerate(wheels):
-        kinds.setdefault((w.rigid, w.grouser_count), []).append(i)
-    for idx in kinds.values():
-        batch = _stack([wheels[i] for i in idx])
-        op = opt.rover_figures(
-            soil, batch, lc.load, lc.drawbar_required, lc.rover, options, max_slip=max_slip, runner=runner
-        )
-        theta = op["steepest_slope"]
-        for j, i in enumerate(idx):
-            out[i] = {
-                "drawbar_required_N": lc.drawbar_required,
-                "operating_slip": _num(op["slip"][j]),
-                "torque_Nm": _num(op["torque_Nm"][j]),
-                "eta": _num(op["eta"][j]),
-                "sinkage_m": _num(op["sinkage_m"][j]),
-                "energy_J_per_m": _num(op["energy_J_per_m"][j]),
-                "reachable": bool(op["reachable"][j]),
-                "max_slip": max_slip,
-                "steepest_slope_deg": _num(math.degrees(theta[j]) if np.isfinite(theta[j]) else math.nan),
-            }
-    return out
+def rover_entry(op: dict, j: int, drawbar_required: float, max_slip: float) -> dict:
+    """Wheel j's rover figures from ``optimize.rover_figures``' output: operating slip,
+    torque, η, sinkage and energy at DP_req, steepest slope."""
+    theta = op["steepest_slope"][j]
+    return {
+        "drawbar_required_N": drawbar_required,
+        "operating_slip": _num(op["slip"][j]),
+        "torque_Nm": _num(op["torque_Nm"][j]),
+        "eta": _num(op["eta"][j]),
+        "sinkage_m": _num(op["sinkage_m"][j]),
+        "energy_J_per_m": _num(op["energy_J_per_m"][j]),
+        "reachable": bool(op["reachable"][j]),
+        "max_slip": max_slip,
+        "steepest_slope_deg": _num(math.degrees(theta) if np.isfinite(theta) else math.nan),
+    }
 
 
 def _num(x) -> float | None:
@@ -196,12 +202,8 @@ def run(args) -> int:
     slips, betas = _grid(args, options)
     if not 0.0 < args.max_slip <= 1.0:
         raise UsageError(f"--max-slip = {args.max_slip!r} is outside the valid range (0, 1]")
-    res = evaluate(sc.soil, wheels, lc.load, slips, betas, options, cached_call)
-    rover = (
-        None
-        if args.no_rover_figures
-        else rover_figures(sc.soil, wheels, lc, options, args.max_slip, cached_call)
-    )
+    max_slip = None if args.no_rover_figures else args.max_slip
+    res, rover = evaluate(sc.soil, wheels, lc, slips, betas, options, cached_call, max_slip)
     record = sweep_record(sc, lc, options, wheels, slips, betas, res, rover)
     print_table(record)
     if args.csv:
