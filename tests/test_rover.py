@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from jaxwheel.optimize import Rover, energy_per_metre, operating_point, steepest_slope
+from jaxwheel.optimize import Rover, energy_per_metre, operating_point, rover_figures, steepest_slope
 
 import jaxwheel as jw
 
@@ -106,3 +106,21 @@ def test_a_hand_computed_slope_limit(slopes):
         out = jw.sweep(SOIL, w, ROVER.load(theta), np.linspace(0.0, 0.6, 13), OPTIONS)
         mu = float(np.max(np.asarray(out.DP))) / ROVER.wheel_load(theta)
         assert theta == pytest.approx(math.atan(mu), abs=2e-5)
+
+
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(slips=np.zeros((2, 2))), "slips"),
+        (dict(slips=[0.2, 1.5]), "slips"),
+        (dict(slips=[0.2], slip_angle=2.0), "slip_angle"),
+        (dict(bisections=65), "bisections"),
+        (dict(n_theta=2), "n_theta"),
+        (dict(max_slip=0.0), "max_slip"),
+    ],
+)
+def test_rover_figures_refuse_bad_options(bad, match):
+    """Checked before anything is traced: the message names the option."""
+    theta = math.radians(10.0)
+    with pytest.raises(ValueError, match=match):
+        rover_figures(SOIL, WHEELS, ROVER.load(theta), ROVER.drawbar_required(theta), ROVER, OPTIONS, **bad)

@@ -4,7 +4,9 @@ The wheels are the Cartesian product of the wheel options' values (:mod:`._case`
 one soil under one load or rover (:mod:`._load`); the numbers are
 :func:`jaxwheel.sweep`'s, run as one compiled program per wheel kind through the CLI's
 program store. Per wheel it also prints the rover-level figures of
-:mod:`optimize._rover` (operating slip, energy per metre, steepest slope).
+:mod:`optimize._rover` (operating slip, energy per metre, steepest slope); then the
+sweep's points are evaluated in the rover figures' program, with its one traced copy of
+the model (``optimize.rover_figures(..., slips=...)``).
 Outputs: a table, ``--csv``, ``--json`` (schema ``jaxwheel-sweep/2``) and ``--plot``
 (:func:`jaxwheel.apps.sweep_summary.plot_sweep`).
 """
