@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import jax
 import numpy as np
 import pytest
 from jaxwheel.optimize import Rover, energy_per_metre, operating_point, rover_figures, steepest_slope
@@ -124,3 +125,28 @@ def test_rover_figures_refuse_bad_options(bad, match):
     theta = math.radians(10.0)
     with pytest.raises(ValueError, match=match):
         rover_figures(SOIL, WHEELS, ROVER.load(theta), ROVER.drawbar_required(theta), ROVER, OPTIONS, **bad)
+
+
+def test_rover_figures_sweep_is_the_public_sweep():
+    """``rover_figures(..., slips=)`` evaluates the sweep's points in its own loop: every
+    leaf of the Performance (forces, sinkage, masked static state, each validity flag)
+    equals :func:`jaxwheel.sweep`'s to 1e-12, NaN where it has NaN. The softest wheel has
+    no static equilibrium under this load (its row is NaN and flagged)."""
+    theta = math.radians(10.0)
+    pressures = np.array([1250.0, 3000.0, 8000.0])
+    slips = np.array([-0.2, 0.0, 0.1, 0.3, 0.6, 1.0])
+    case = (SOIL, jw.paper_wheel(pressures), ROVER.load(theta), ROVER.drawbar_required(theta), ROVER, OPTIONS)
+    out = rover_figures(*case, slips=slips)
+    ref = jw.sweep(SOIL, jw.paper_wheel(pressures[:, None]), ROVER.load(theta), slips, OPTIONS)
+    got_leaves, got_tree = jax.tree_util.tree_flatten(out["sweep"])
+    ref_leaves, ref_tree = jax.tree_util.tree_flatten(ref)
+    assert got_tree == ref_tree
+    for got, want in zip(got_leaves, ref_leaves, strict=True):
+        got, want = np.asarray(got), np.broadcast_to(np.asarray(want)[:, 0], np.shape(got))
+        if got.dtype == bool:
+            assert (got == want).all()
+        else:
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-300)
+    valid = np.asarray(out["sweep"].valid)
+    assert not valid[0].any() and valid[1:].all()
+    assert np.isnan(np.asarray(out["sweep"].static.z0)[0]).all()
