@@ -17,8 +17,9 @@ def _ms(s: float) -> str:
 
 
 def _cmd(c: dict) -> str:
-    """``jaxwheel paper --out {out}`` → ``jaxwheel paper``."""
-    return c["command"].split(" --")[0]
+    """A command's short name: ``jaxwheel paper --no-figures`` (its key in
+    ``cli_startup.COMMANDS``), or the command line up to its first option."""
+    return f"jaxwheel {c['name']}" if "name" in c else c["command"].split(" --")[0]
 
 
 def _headline_row(res: dict) -> dict | None:
@@ -268,7 +269,7 @@ def cli(res: dict) -> list[str]:
                         f"{x['warm_over_import']:.1f} ({x['warm_cpu_s'] / cpu:.1f})"))  # fmt: skip
     note = f"CPU: user + system seconds of the process; the bare import's is {cpu:.2f} s."
     runs = "; ".join(
-        f"{x['command'].split(' --')[0]} " + ", ".join(f"{w:.2f}" for w in x["warm_runs_s"])
+        f"{_cmd(x)} " + ", ".join(f"{w:.2f}" for w in x["warm_runs_s"])
         for x in c["commands"]
         if "warm_runs_s" in x
     )

@@ -1,6 +1,6 @@
-"""CLI start-up: wall time of ``jaxwheel paper``, ``jaxwheel optimize-pressure`` and
-``jaxwheel sweep`` (3 wheels × 21 slips with the rover figures), cold and warm, against a
-bare ``import jaxwheel``.
+"""CLI start-up: wall time of ``jaxwheel paper`` (with and without its figures),
+``jaxwheel optimize-pressure`` and ``jaxwheel sweep`` (3 wheels × 21 slips with the
+rover figures), cold and warm, against a bare ``import jaxwheel``.
 
 Every figure is a fresh ``python`` process started from the current directory (run from
 the checkout's root, so that its ``jaxwheel`` is the one measured), timed from spawn to
@@ -42,6 +42,8 @@ COMMANDS = {
         *("--preset", "paper", "--slip", "0.2", "--torque", "tread", "--bounds", "1000", "30000"),
     ],
     "paper": ["paper", "--out", "{out}"],
+    # The same study without its six figures: what matplotlib costs of the run above.
+    "paper --no-figures": ["paper", "--out", "{out}", "--no-figures"],
     # 3 wheels x 21 slips (the default slips) with the rover figures of a 20 kg rover on
     # four wheels on a 10° slope (operating point, energy per metre, steepest slope).
     "sweep": [
@@ -96,6 +98,7 @@ def _command(name: str, tmp: str, roots: list[str | None]) -> list[dict]:
         median = sorted(warm)[len(warm) // 2]
         out.append(
             dict(
+                name=name,
                 command=" ".join(["jaxwheel", *COMMANDS[name]]),
                 cold_s=cold[0],
                 cold_cpu_s=cold[1],

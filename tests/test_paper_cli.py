@@ -104,6 +104,26 @@ def test_figures_are_nonempty_pngs(run_dir):
         assert len({tuple(c) for c in np.round(rgb[inked], 1)}) > 5, name
 
 
+def test_no_figures_writes_everything_else_alike(run_dir, tmp_path):
+    """``--no-figures``: no PNG, and the same tables, CSV files and JSON values."""
+    out, text = run_dir
+    json_path = tmp_path / "sweep.json"
+    argv = ["paper", "--out", str(tmp_path), "--slip-step", str(STEP), "--braking", "--json", str(json_path)]
+    rc, lean = _run([*argv, "--no-figures"])
+    assert rc == 0, lean
+    assert not list(tmp_path.glob("*.png")) and "figures:" not in lean and "figures:" in text
+    for name in ("static.csv", "sweep.csv"):
+        assert (tmp_path / name).read_text() == (out / name).read_text(), name
+    ours, theirs = (
+        json.loads(json_path.read_text()),
+        json.loads((out / "elsewhere" / "sweep.json").read_text()),
+    )
+    assert ours["meta"]["command"].endswith("--no-figures")
+    ours["meta"].pop("command"), theirs["meta"].pop("command")
+    assert ours == theirs
+    assert (tmp_path / "paper_report.md").is_file()
+
+
 def test_the_commands_figures_are_those_of_make_figures(run_dir, tmp_path):
     """The figures ``jaxwheel paper`` wrote are byte for byte those :func:`make_figures`
     draws from a study computed again: the drawing is deterministic."""

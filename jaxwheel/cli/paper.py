@@ -3,8 +3,9 @@
 Runs Table 2 (P_w = 1250, 2500, 5000, 10000 Pa; W = 5.0 kg × g) over slip 0.00 … 1.00
 in steps of 0.05 (and −1.00 … −0.05 with ``--braking``) through the public API, prints
 a progress line per stage and the static table, and writes into ``--out``: the figures
-fig3…fig8, ``static.csv``, ``sweep.csv``, the JSON (schema ``jaxwheel-sweep/1``) and
-``paper_report.md``, which sets each claim of Sec 4.2 beside what the numbers give.
+fig3…fig8 (not with ``--no-figures``), ``static.csv``, ``sweep.csv``, the JSON (schema
+``jaxwheel-sweep/1``) and ``paper_report.md``, which sets each claim of Sec 4.2 beside
+what the numbers give.
 """
 
 from __future__ import annotations
@@ -73,6 +74,11 @@ def register(subparsers) -> None:
         metavar="DS",
         help="slip grid spacing, must divide 1 (default: 0.05, as in the paper; coarser is faster)",
     )
+    p.add_argument(
+        "--no-figures",
+        action="store_true",
+        help="write the tables, CSV, JSON and report only, not Figs 3-8 (matplotlib: most of a warm run)",
+    )
     p.set_defaults(func=run)
 
 
@@ -86,6 +92,8 @@ def _command_line(args) -> str:
     parts.append(f"--stress-slip {args.stress_slip:g}")
     if args.slip_step != 0.05:
         parts.append(f"--slip-step {args.slip_step:g}")
+    if args.no_figures:
+        parts.append("--no-figures")
     return " ".join(parts)
 
 
@@ -93,15 +101,19 @@ def _say(line: str) -> None:
     print(f"jaxwheel paper: {line}", flush=True)
 
 
-def _write_files(study, out: Path, json_path: Path, command: str) -> None:
-    """The figures, the CSV and JSON files and the report, with a progress line each."""
-    from jaxwheel.apps.paper import export, plots, report
+def _write_files(study, out: Path, json_path: Path, command: str, figures: bool) -> None:
+    """The figures (unless ``figures`` is False), the CSV and JSON files and the report,
+    with a progress line each."""
+    from jaxwheel.apps.paper import export, report
     from jaxwheel.apps.paper.checks import FAILS, HOLDS, UNKNOWN, verdict_counts
     from jaxwheel.apps.paper.claims import judge
 
-    t0 = time.perf_counter()
-    figures = plots.make_figures(study, out)
-    _say(f"figures: {len(figures)} PNG files  {time.perf_counter() - t0:.1f} s")
+    if figures:
+        from jaxwheel.apps.paper import plots  # matplotlib: imported only to draw
+
+        t0 = time.perf_counter()
+        written = plots.make_figures(study, out)
+        _say(f"figures: {len(written)} PNG files  {time.perf_counter() - t0:.1f} s")
 
     t0 = time.perf_counter()
     export.write_static_csv(study, out / "static.csv")
@@ -149,7 +161,12 @@ def run(args) -> int:
     print()
     print(format_static_table(study))
     print()
-    _write_files(study, out, json_path, command)
-    _say(f"wrote {out}/ (figures, static.csv, sweep.csv, paper_report.md) and {json_path}")
+    _write_files(study, out, json_path, command, figures=not args.no_figures)
+    what = (
+        "static.csv, sweep.csv, paper_report.md"
+        if args.no_figures
+        else "figures, static.csv, sweep.csv, paper_report.md"
+    )
+    _say(f"wrote {out}/ ({what}) and {json_path}")
     _say(f"done in {time.perf_counter() - t_start:.1f} s")
     return 0
