@@ -242,28 +242,25 @@ def _figures_one(objective, soil, wheel, load, slope, table, plan: Plan, options
 def _figures_results(objective, wheel, load, state, plan: Plan, dp_req, xs):
     """(operating point, θ*, table) from the loop's final state (:func:`_figures_one`)."""
     fixed_perf, (a, b, ga, gb, _, found, ia, ib), (_, lo, _, flat_ok, climbs_all) = state
-    fixed_flat = jax.tree_util.tree_map(
-        lambda t: t[: plan.fixed_rounds].reshape(-1, *t.shape[2:]), fixed_perf
-    )
+    # Every evaluation at the case load, flat: fixed point i at i, Illinois point j at
+    # (fixed_rounds + j) · lanes (lane 0 of its row).
+    flat = jax.tree_util.tree_map(lambda t: t.reshape(-1, *t.shape[2:]), fixed_perf)
     op = theta = table = None
     if plan.operating:
-
-        def evaluation(i):  # scan index i ≥ 0, or the Illinois point −1 − i
-            scan_p = _pick(fixed_flat, plan.n_table + jnp.maximum(i, 0))
-            illinois_p = _pick(fixed_perf, (plan.fixed_rounds + jnp.maximum(-1 - i, 0), 0))
-            return _tree_where(i >= 0, scan_p, illinois_p)
-
+        i_hi = plan.n_table + plan.scan_points - 1  # s = 1, the scan's last point
+        p_hi = _pick(flat, i_hi)
         lower = jnp.abs(ga) < jnp.abs(gb)
-        p_hi = _pick(fixed_flat, plan.n_table + plan.scan_points - 1)  # s = 1, the scan's last point
-        static_case = p_hi.static  # the static solve at the case load (unmasked), as every fixed point's
+        end = jnp.where(lower, ia, ib)  # scan index i ≥ 0, or the Illinois point −1 − i
+        at = jnp.where(end >= 0, plan.n_table + end, (plan.fixed_rounds - 1 - end) * plan.lanes)
         s_star = jnp.where(found, jnp.where(lower, a, b), xs[-1])
-        p = _tree_where(found, evaluation(jnp.where(lower, ia, ib)), p_hi)
+        p = _pick(flat, jnp.where(found, at, i_hi))
+        static_case = p_hi.static  # the static solve at the case load (unmasked), as every fixed point's
         ev = drawbar_record(static_case, wheel, load, s_star, found, p, p_hi.DP - dp_req, objective.wheels)
         op = dataclasses.replace(ev, energy_J_per_m=objective.wheels * ev.energy_J_per_m), p.T
     if plan.slope:
         theta = jnp.where(~flat_ok, jnp.nan, jnp.where(climbs_all, MAX_SLOPE, lo))
     if plan.n_table:
-        table = jax.tree_util.tree_map(lambda t: t[: plan.n_table], fixed_flat)
+        table = jax.tree_util.tree_map(lambda t: t[: plan.n_table], flat)
         table = dataclasses.replace(table, static=table.static.masked())  # as the public sweep
     return op, theta, table
 
