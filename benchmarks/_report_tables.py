@@ -252,8 +252,10 @@ def cli(res: dict) -> list[str]:
     out = [
         "## 8. CLI start-up",
         "",
-        'Fresh processes. Bare import: `python -c "import jaxwheel"`, the better of two:'
-        f" {c['bare_import_s']:.2f} s (of one such import, {b['jax_s']:.2f} s JAX and"
+        'Fresh processes. Bare import: `python -c "import jaxwheel"`, the better of two before the commands:'
+        f" {c['bare_import_s']:.2f} s"
+        + (f" (after them: {c['bare_import_after_s']:.2f} s)" if "bare_import_after_s" in c else "")
+        + f" (of one such import, {b['jax_s']:.2f} s JAX and"
         f" {b['jaxwheel_own_s']:.2f} s jaxwheel's own modules, by `-X importtime`)."
         " Cold: an empty `XDG_CACHE_HOME`; warm: the median of three runs, each after an identical run."
         f" Targets: warm ≤ {c['targets']['warm']}×, cold ≤ {c['targets']['cold']}× the bare import.",

@@ -6,8 +6,9 @@ Every figure is a fresh ``python`` process started from the current directory (r
 the checkout's root, so that its ``jaxwheel`` is the one measured), timed from spawn to
 exit, with the CPU seconds (user + system) it used beside it:
 
-* **bare import**: ``python -c "import jaxwheel"``, the better of two runs (the
-  denominator of every ratio);
+* **bare import**: ``python -c "import jaxwheel"``, the better of two runs before the
+  commands (the denominator of every ratio); the better of two after them is reported
+  beside it, to show when the machine's speed moved during the run;
 * **cold**: the command with ``XDG_CACHE_HOME`` pointed at a new, empty temporary
   directory (``JAXWHEEL_NO_CACHE`` unset), so that every cache starts empty;
 * **warm**: a run that follows an identical run, the same command again on that cache;
@@ -158,20 +159,26 @@ def measure(baselines: list[str] | None = None) -> dict:
     """
     roots: list[str | None] = [None, *(os.path.abspath(b) for b in baselines or [])]
     with tempfile.TemporaryDirectory(prefix="jaxwheel-cli-") as tmp:
-        bare = _bare(tmp, roots)
+        before = _bare(tmp, roots)
         cmds = {name: _command(name, tmp, roots) for name in COMMANDS}
+        after = _bare(tmp, roots)
+    # The denominator is the better of two bare imports before the commands (the targets'
+    # definition); the better of two after them is kept beside it, so that a report shows
+    # when a passing slowdown of this shared machine moved the denominator.
+    bare = before
     results = []
     for i, (base, base_cpu) in enumerate(bare):
         commands = [c[i] for c in cmds.values()]
         for c in commands:
             c["cold_over_import"] = c["cold_s"] / base
             c["warm_over_import"] = c["warm_s"] / base
-        results.append(dict(bare_import_s=base, bare_import_cpu_s=base_cpu, commands=commands))
+        results.append(dict(bare_import_s=base, bare_import_cpu_s=base_cpu, bare_import_after_s=after[i][0],
+                            commands=commands))  # fmt: skip
     out = results[0] | dict(targets=TARGETS, import_breakdown=import_breakdown())
     if baselines:
         out["baselines"] = dict(zip(roots[1:], results[1:], strict=True))
     for c in out["commands"]:
-        print(f"  {c['command'].split(' --')[0]}: cold {c['cold_s']:.1f} s (×{c['cold_over_import']:.1f}),"
+        print(f"  jaxwheel {c['name']}: cold {c['cold_s']:.1f} s (×{c['cold_over_import']:.1f}),"
               f" warm {c['warm_s']:.1f} s (×{c['warm_over_import']:.1f}) against import {bare[0][0]:.2f} s",
               flush=True)  # fmt: skip
     return out
