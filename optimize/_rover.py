@@ -78,13 +78,13 @@ class Rover:
         return Load(W=self.wheel_load(slope))
 
 
-def _batch(wheel: Wheel) -> tuple[Wheel, int]:
-    """The wheel with every float field a 1-D batch (scalars: one wheel)."""
+def _batch(wheel: Wheel, dtype) -> Wheel:
+    """The wheel with every float field a 1-D batch of ``dtype`` (scalars: one wheel)."""
     shape = jnp.broadcast_shapes(*[np.shape(x) for x in jax.tree_util.tree_leaves(wheel)])
     if len(shape) > 1:
         raise ValueError(f"wheel fields must be scalars or 1-D (a batch of wheels), got shape {shape}")
     n = shape[0] if shape else 1
-    return jax.tree_util.tree_map(lambda x: np.broadcast_to(np.asarray(x, float), (n,)), wheel), n
+    return jax.tree_util.tree_map(lambda x: jnp.broadcast_to(jnp.asarray(x, dtype), (n,)), wheel)
 
 
 def _operating_dict(ev, torque) -> dict[str, np.ndarray]:
@@ -117,8 +117,12 @@ def _slope_inputs(rover: Rover, max_slip: float, n_slips: int, n_theta: int, bis
     return weight, np.linspace(0.0, MAX_SLOPE, n_theta), np.linspace(0.0, float(max_slip), n_slips)
 
 
-def _run(runner, objective, soil, batch, load, slope, table, plan: Plan, options):
-    args = (objective, soil, batch, load, slope, table)
+def _run(runner, objective, soil, wheel, load, slope, table, plan: Plan, options):
+    """:func:`rover_program` of the wheel batch, every array in the case's float type
+    (that of ``soil``, ``wheel`` and ``load``: float32 input gives float32 figures)."""
+    dtype = jw.common_dtype(soil, wheel, load)
+    cast = lambda tree: jw.cast_tree(tree, dtype)  # noqa: E731
+    args = (cast(objective), cast(soil), _batch(wheel, dtype), cast(load), cast(slope), cast(table))
     static = dict(options=options, plan=plan)
     return runner(rover_program, args, static, repr((options, plan)))
 
@@ -169,12 +173,11 @@ def operating_point(
     """
     objective = EnergyAtDrawbar(float(drawbar_required), wheels=wheels)
     jw.validate_inputs(soil, wheel, load)
-    batch, _ = _batch(wheel)
     plan = Plan(
         operating=True, slope=False, scan_points=objective.scan_points, refine_steps=objective.refine_steps
     )
     (ev, torque), _, _ = _run(
-        runner, objective, soil, batch, load, None, _table_inputs(None, 0.0), plan, options
+        runner, objective, soil, wheel, load, None, _table_inputs(None, 0.0), plan, options
     )
     return _operating_dict(ev, torque)
 
@@ -204,9 +207,8 @@ def steepest_slope(
     slope = _slope_inputs(rover, max_slip, n_slips, n_theta, bisections)
     load = rover.load(0.0)
     jw.validate_inputs(soil, wheel, load)
-    batch, _ = _batch(wheel)
     plan = Plan(operating=False, slope=True, n_slips=n_slips, n_theta=n_theta, bisections=bisections)
-    _, theta, _ = _run(runner, None, soil, batch, load, slope, _table_inputs(None, 0.0), plan, options)
+    _, theta, _ = _run(runner, None, soil, wheel, load, slope, _table_inputs(None, 0.0), plan, options)
     return np.asarray(theta)
 
 
@@ -242,7 +244,6 @@ def rover_figures(
     table = _table_inputs(slips, slip_angle)
     jw.validate_inputs(soil, wheel, load)
     jw.validate_inputs(soil, wheel, rover.load(0.0))
-    batch, _ = _batch(wheel)
     plan = Plan(
         operating=True,
         slope=True,
@@ -253,7 +254,7 @@ def rover_figures(
         n_theta=n_theta,
         bisections=bisections,
     )
-    (ev, torque), theta, perf = _run(runner, objective, soil, batch, load, slope, table, plan, options)
+    (ev, torque), theta, perf = _run(runner, objective, soil, wheel, load, slope, table, plan, options)
     out = _operating_dict(ev, torque) | {"steepest_slope": np.asarray(theta)}
     if slips is not None:
         out["sweep"] = perf

@@ -150,3 +150,18 @@ def test_rover_figures_sweep_is_the_public_sweep():
     valid = np.asarray(out["sweep"].valid)
     assert not valid[0].any() and valid[1:].all()
     assert np.isnan(np.asarray(out["sweep"].static.z0)[0]).all()
+
+
+def test_float32_inputs_give_float32_figures_close_to_float64():
+    """The figures follow the inputs' float type (tests run with x64 on): float32 soil,
+    wheels and load give float32 arrays, within the library's float32 bound (1e-5,
+    docs/model.md) of the float64 figures; the same reachability and validity."""
+    theta = math.radians(10.0)
+    f32 = lambda tree: jax.tree_util.tree_map(np.float32, tree)  # noqa: E731
+    load, dp_req = ROVER.load(theta), ROVER.drawbar_required(theta)
+    ref = rover_figures(SOIL, WHEELS, load, dp_req, ROVER, OPTIONS)
+    got = rover_figures(f32(SOIL), f32(WHEELS), f32(load), dp_req, ROVER, OPTIONS)
+    for key in ("slip", "torque_Nm", "eta", "energy_J_per_m", "steepest_slope"):
+        assert got[key].dtype == np.float32, key
+        np.testing.assert_allclose(got[key], ref[key], rtol=1e-5, err_msg=key)
+    assert (got["valid"] == ref["valid"]).all() and (got["reachable"] == ref["reachable"]).all()
