@@ -90,3 +90,29 @@ def test_result_is_a_pytree_with_flags(soil, flexible_wheel, load):
     assert float(sec.Fz) == pytest.approx(float(p.Fz), rel=1e-14)
     assert float(p.DP) == pytest.approx(float(sec.H - sec.R_c - p.R_w), rel=1e-12)
     assert p.validity.reasons() == []
+
+
+_CAST_IN_A_FRESH_PROCESS = """
+import jax
+jax.config.update("jax_enable_x64", True)
+import numpy as np
+import jaxwheel as jw
+soil = jw.soil_preset("paper")
+ones32 = jax.numpy.ones(2, np.float32)
+with jax.log_compiles(True):
+    out = jw.cast_tree((soil, 2.0, np.float32(3.0), [1.0, 2.0], ones32), np.float64)
+print(sorted({str(x.dtype) for x in jax.tree_util.tree_leaves(out)}))
+"""
+
+
+def test_cast_tree_casts_numbers_on_the_host():
+    """Python and NumPy numbers are cast by NumPy and placed on the device; only the JAX
+    array is cast by JAX. JAX's own cast of a Python number compiles a program
+    (``convert_element_type``) in a fresh process, so that process compiles exactly one."""
+    import subprocess
+    import sys
+
+    code = _CAST_IN_A_FRESH_PROCESS
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "['float64']"
+    assert out.stderr.count("Finished XLA compilation") == 1, out.stderr

@@ -74,7 +74,20 @@ def common_dtype(*trees: Any) -> jnp.dtype:
 
 def cast_tree(tree: Any, dtype: Any) -> Any:
     """Every leaf of ``tree`` as a JAX array of ``dtype``."""
-    return jax.tree_util.tree_map(lambda x: jnp.asarray(x, dtype), tree)
+    return jax.tree_util.tree_map(lambda x: as_array(x, dtype), tree)
+
+
+def as_array(x: Any, dtype: Any) -> jax.Array:
+    """``x`` as a JAX array of ``dtype``.
+
+    A Python or NumPy number is cast on the host and then placed on the device: JAX casts
+    it by dispatching ``convert_element_type``, which a fresh process must lower and
+    compile first (0.1 s of a warm ``jaxwheel optimize-pressure``). A JAX array or a
+    tracer is cast by JAX.
+    """
+    if isinstance(x, jax.Array):
+        return jnp.asarray(x, dtype)
+    return jax.device_put(np.asarray(x, dtype))
 
 
 def prepare_inputs(
@@ -83,4 +96,4 @@ def prepare_inputs(
     """:func:`validate_inputs`, then every leaf and the slip cast to their common dtype."""
     validate_inputs(soil, wheel, load, slip)
     dtype = common_dtype(soil, wheel, load, slip)
-    return cast_tree(soil, dtype), cast_tree(wheel, dtype), cast_tree(load, dtype), jnp.asarray(slip, dtype)
+    return cast_tree(soil, dtype), cast_tree(wheel, dtype), cast_tree(load, dtype), as_array(slip, dtype)
