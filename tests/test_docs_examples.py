@@ -122,10 +122,32 @@ def test_sources_describe_the_software_not_its_history():
     assert not hits, hits
 
 
+def _heading_anchors(page: pathlib.Path) -> set[str]:
+    """The anchors GitHub gives the headings of ``page``: lower case, punctuation other
+    than hyphens dropped, spaces as hyphens, a repeated heading suffixed -1, -2, …"""
+    anchors, seen, fenced = set(), {}, False
+    for line in page.read_text().splitlines():
+        if line.startswith("```"):
+            fenced = not fenced
+        heading = None if fenced else re.match(r"#{1,6}\s+(.*?)\s*#*\s*$", line)
+        if heading:
+            slug = re.sub(r"[^\w\- ]", "", heading.group(1).strip().lower()).replace(" ", "-")
+            anchors.add(f"{slug}-{seen[slug]}" if slug in seen else slug)
+            seen[slug] = seen.get(slug, 0) + 1
+    return anchors
+
+
 @pytest.mark.parametrize("page", PAGES, ids=_rel)
 def test_relative_links_resolve(page):
+    """Every relative link names a file that exists and, where it names a heading, a
+    heading of that page."""
     text = page.read_text()
-    for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text):
-        if "://" in target:
+    for target, anchor in re.findall(r"\]\(([^)#\s]*)(?:#([^)\s]*))?\)", text):
+        if "://" in target or (not target and not anchor):
             continue
-        assert os.path.exists(page.parent / target), f"{_rel(page)} links to missing {target}"
+        dest = page.parent / target if target else page
+        assert os.path.exists(dest), f"{_rel(page)} links to missing {target}"
+        if anchor and dest.suffix == ".md":
+            assert anchor in _heading_anchors(dest), (
+                f"{_rel(page)} links to missing heading {target}#{anchor}"
+            )
