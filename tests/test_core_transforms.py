@@ -93,10 +93,15 @@ def test_result_is_a_pytree_with_flags(soil, flexible_wheel, load):
 
 
 _CAST_IN_A_FRESH_PROCESS = """
+import warnings
 import jax
-jax.config.update("jax_enable_x64", True)
 import numpy as np
 import jaxwheel as jw
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    narrow = jw.cast_tree(1.0, np.float64)  # x64 off: float32, and JAX's warning
+print(narrow.dtype, any("float64" in str(w.message) for w in caught))
+jax.config.update("jax_enable_x64", True)
 soil = jw.soil_preset("paper")
 ones32 = jax.numpy.ones(2, np.float32)
 with jax.log_compiles(True):
@@ -108,11 +113,13 @@ print(sorted({str(x.dtype) for x in jax.tree_util.tree_leaves(out)}))
 def test_cast_tree_casts_numbers_on_the_host():
     """Python and NumPy numbers are cast by NumPy and placed on the device; only the JAX
     array is cast by JAX. JAX's own cast of a Python number compiles a program
-    (``convert_element_type``) in a fresh process, so that process compiles exactly one."""
+    (``convert_element_type``) in a fresh process, so that process compiles exactly one.
+    A dtype the process cannot hold (float64 without x64) is still JAX's to truncate,
+    with its warning."""
     import subprocess
     import sys
 
     code = _CAST_IN_A_FRESH_PROCESS
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "['float64']"
+    assert out.stdout.split("\n")[:2] == ["float32 True", "['float64']"], out.stdout
     assert out.stderr.count("Finished XLA compilation") == 1, out.stderr

@@ -83,9 +83,10 @@ def as_array(x: Any, dtype: Any) -> jax.Array:
     A Python or NumPy number is cast on the host and then placed on the device: JAX casts
     it by dispatching ``convert_element_type``, which a fresh process must lower and
     compile first (0.1 s of a warm ``jaxwheel optimize-pressure``). A JAX array or a
-    tracer is cast by JAX.
+    tracer is cast by JAX, and so is anything asked for in a dtype this process does not
+    hold (float64 without x64): JAX warns of the truncation.
     """
-    if isinstance(x, jax.Array):
+    if isinstance(x, jax.Array) or jax.dtypes.canonicalize_dtype(dtype) != np.dtype(dtype):
         return jnp.asarray(x, dtype)
     return jax.device_put(np.asarray(x, dtype))
 
